@@ -28,6 +28,7 @@ REPORTS = (
      "cell-updates per second in 1D/2D/3D at 1 and 2 threads, against a STREAM-triad roofline; per-stage profile"),
     ("work_precision", "Work-precision", "Sod: L1(rho) error against the exact solution versus wall time, N = 100 ... 3200"),
     ("startup", "Start-up", "time to first step and total wall of `shockmix run sod`, cold and warm numba cache"),
+    ("stage_cost", "Stage cost", "ms per step of single-material, multi-material and inclusion scenes, and per stage"),
 )
 
 

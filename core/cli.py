@@ -17,7 +17,7 @@ from .registry import builtin_registry, default_registry
 from .scene import load_scene, scene_json_schema
 from .simulation import Simulation
 
-DEFAULT_SCENE = "sod"
+DEFAULT_SCENE = "dupont-cylinder"
 
 
 def _run(args) -> int:
@@ -65,7 +65,8 @@ def _schema(args) -> int:
 def _plot(args) -> int:
     from .plot import plot_run
 
-    print(f"wrote {plot_run(args.file, args.output)}")
+    for out in plot_run(args.file, args.output):
+        print(f"wrote {out}")
     return 0
 
 

@@ -37,6 +37,7 @@ from typing import Callable
 import numpy as np
 
 from .errors import SceneError
+from .inclusions import carrier_materials, inclusion_materials
 from .kernels import mixture as K
 from .kernels.boundary import fill_ghosts
 from .kernels.transport_fractions import constituent_masses
@@ -86,14 +87,9 @@ STAT_KEYS = ("mixed_cells", "unconverged", "failed", "mismatch", "energy_residua
 
 
 def used_materials(scene) -> list[str]:
-    """Materials painted by the initial state (entries and constituents), in the order of
-    ``scene.materials``."""
-    used = set()
-    for entry in scene.initial:
-        if entry.constituents is not None:
-            used.update(c.material for c in entry.constituents)
-        else:
-            used.add(entry.material)
+    """Materials painted by the initial state (entries and constituents), of the inclusions
+    and of their phase diagrams, in the order of ``scene.materials``."""
+    used = carrier_materials(scene) | set(inclusion_materials(scene))
     return [name for name in scene.materials if name in used]
 
 
@@ -171,6 +167,12 @@ class Mixture:
     def temperature(self, s) -> np.ndarray:
         out = np.zeros_like(s.rho, order="F")
         K.mixture_temperature(s.rho, s.e, s.X, self.nm, self.kernels.temperature, self.prms, out)
+        return out
+
+    def temperature_at(self, s, cells: np.ndarray) -> np.ndarray:
+        """Temperature [K] of the cells ``cells`` (padded indices, shape (n, 3))."""
+        out = np.zeros(len(cells))
+        K.cells_temperature(s.rho, s.e, s.X, cells, self.nm, self.kernels.temperature, self.prms, out)
         return out
 
     def phase_pressures(self, s) -> np.ndarray:

@@ -9,10 +9,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from .errors import NumericalFailure, SceneError, StepRejected
 from .grid import Grid
+from .inclusions import Inclusions
 from .kernels.boundary import BOUNDARY_CODES, TRANSMISSIVE, fill_ghosts
 from .kernels.fields import internal_energy, max_signal_rate, totals
 from .kernels.muscl import heun_average
@@ -25,8 +27,13 @@ from .stages import compose_stages, fill_state_ghosts
 from .state import State
 
 FIELDS_3D = ("rho", "p", "e", "E", "c")
-#: per-constituent fields of multi-material scenes: ``alpha/<material>``, ``Y/<material>``
-CONSTITUENT_FIELDS = ("alpha", "Y")
+#: grids with fewer cells step on one thread: waking numba's workers for each of the ~10
+#: parallel kernels of a step costs more than they save there (and stalls on a loaded machine)
+SERIAL_CELLS = 32768
+#: quantities recorded at each probe every step
+PROBE_FIELDS = ("p", "rho", "T")
+#: per-constituent fields of multi-material scenes: ``alpha/<material>``, ``Y/<material>``, ``mass/<material>``
+CONSTITUENT_FIELDS = ("alpha", "Y", "mass")
 
 
 @dataclass
@@ -45,6 +52,12 @@ class Diagnostics:
     initial_constituents: np.ndarray | None = None
     constituent_mass: list = field(default_factory=list)
     closure: list = field(default_factory=list)
+    #: scenes with inclusions: per accepted step the particles in the domain and the mass
+    #: converted by phase transitions [kg]
+    inclusions: list = field(default_factory=list)
+    converted: list = field(default_factory=list)
+    #: ``output.probes``: per accepted step an array (probes x PROBE_FIELDS)
+    probes: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         t = np.array(self.totals).reshape(-1, self.initial.size)
@@ -63,6 +76,11 @@ class Diagnostics:
             d["constituent_mass"] = np.array(self.constituent_mass).reshape(-1, len(self.materials))
             c = np.array(self.closure, dtype=float).reshape(-1, len(STAT_KEYS))
             d["closure"] = {key: c[:, i].astype(int) if key in ("mixed_cells", "unconverged", "failed", "iterations") else c[:, i] for i, key in enumerate(STAT_KEYS)}
+        if self.inclusions:
+            d["inclusions"] = np.array(self.inclusions, dtype=int)
+            d["converted"] = np.array(self.converted)
+        if self.probes:
+            d["probes"] = np.array(self.probes)
         return d
 
 
@@ -97,6 +115,10 @@ class Simulation:
             self.eos = build_eos(scene.materials[self.material], self.registry)
         else:
             self.material, self.eos = None, None
+        #: the inclusions (PIC) of the scene; None without
+        self.inclusions = Inclusions(self, self.mixture) if getattr(scene, "inclusions", None) else None
+        if self.inclusions is None and getattr(scene, "phase_diagrams", None):
+            raise SceneError("phase diagrams apply to inclusions; the scene has no inclusions", "phase_diagrams")
         nm = 0 if self.mixture is None else self.mixture.nm
         #: limiter code of the second-order variant; None for the paper's first-order method
         self.limiter = LIMITERS[scene.numerics.limiter] if scene.numerics.order == 2 else None
@@ -109,6 +131,13 @@ class Simulation:
         self.row_scratch = np.zeros((grid.shape[1] + 1) * (grid.shape[2] + 1))
         self._totals = np.zeros(2 + grid.ndim)
         self.stages = compose_stages(self)
+        self.serial = math.prod(grid.cells) < SERIAL_CELLS
+        #: padded (i, j, k) of the cell holding each ``output.probes`` point
+        self.probe_cells = np.array(
+            [[min(int((x - lo) / h), n - 1) + g for x, lo, h, n, g in zip(pr.point, grid.lower, grid.spacing, grid.cells, grid.ghosts)] + [0] * (3 - grid.ndim)
+             for pr in scene.output.probes],
+            dtype=np.int64,
+        ).reshape(-1, 3)
         self.t = 0.0
         self.n = 0
         self.dt = math.nan
@@ -157,14 +186,19 @@ class Simulation:
             painted.append((i, entry, mask))
             for d, w in enumerate(entry.velocity or [0.0] * grid.ndim):
                 W[d][mask] = w
-        rho, _, e, X = self.mixture.paint(self, painted)
+        rho, p, e, X = self.mixture.paint(self, painted)
         if np.isnan(rho).any():
             raise SceneError(f"{int(np.isnan(rho).sum())} cell(s) are covered by no entry; give the first entry no region", "initial")
+        if self.inclusions is not None:
+            rho, e, X = self.inclusions.seed(self, rho, p, e, X)
         inner = grid.interior
         s.rho[inner] = rho
         s.W[(*inner, slice(None))] = np.moveaxis(W, 0, -1)
         s.E[inner] = e + 0.5 * np.sum(W * W, axis=0)
         s.X[(*inner, slice(None))] = X
+        if self.inclusions is not None:
+            fill_state_ghosts(self, s.rho, s.W, s.E)
+            self.inclusions.deposit(self, s, self.inclusions.particles)
         self._refresh(s)
 
     def _check_admissible(self, i, entry):
@@ -184,6 +218,8 @@ class Simulation:
         else:
             self.mixture.fill_ghosts(self, s.X)
             n_bad = self.mixture.eos_update(s) + self.mixture.average(self, s)
+            if self.inclusions is not None:
+                self.inclusions.scatter(self, s)
         if n_bad:
             raise error(f"{n_bad} cell(s) outside the admissible states of the EOS")
         for stage in self.stages:
@@ -207,11 +243,15 @@ class Simulation:
             if extras is None or "X" not in extras:
                 raise SceneError("a multi-material state needs its mixture fields X to be restored")
             s.X[(*inner, slice(None))] = np.moveaxis(np.asarray(extras["X"]), 0, -1)
+            if self.inclusions is not None:
+                self.inclusions.restore(extras)
             if all(k in extras for k in ("p", "c", "cf")):
                 self._load_equilibrium(s, extras)
             else:
                 self._refresh(s)
         d = self.diagnostics = self._new_diagnostics()
+        if history is not None and "probes" in history:
+            d.probes = list(history["probes"][...])
         if history is not None:
             d.time, d.dt = list(history["time"][...]), list(history["dt"][...])
             d.totals = list(np.column_stack([history["mass"][...], history["momentum"][...], history["energy"][...]]))
@@ -222,6 +262,9 @@ class Simulation:
                     d.constituent_mass = list(history["constituent_mass"][...])
                     d.closure = list(history["closure"][...])
                     d.initial_constituents = np.asarray(history["initial_constituents"][...])
+                    if self.inclusions is not None:
+                        d.inclusions = list(history["inclusions"][...])
+                        d.converted = list(history["converted"][...])
                 else:
                     d.constituent_mass = [np.full(self.mixture.nm, np.nan)] * len(d.time)
                     d.closure = [np.full(len(STAT_KEYS), np.nan)] * len(d.time)
@@ -242,18 +285,27 @@ class Simulation:
                 stage.refresh(self, s)
 
     def diagnostics_extras(self) -> dict:
-        """Per-step diagnostics besides the totals, for the run file: none with one material;
+        """Per-step diagnostics besides the totals, for the run file: ``probes`` (steps x probes
+        x :data:`PROBE_FIELDS`) with ``output.probes``; in multi-material scenes
         ``constituent_mass`` (steps x M), ``closure`` (steps x the :data:`~shockmix.mixture.STAT_KEYS`)
-        and ``initial_constituents`` in multi-material scenes."""
+        and ``initial_constituents``; with inclusions ``inclusions`` (particle count) and
+        ``converted`` (mass converted by phase transitions [kg]) per step."""
         d = self.diagnostics
+        out = {}
+        if len(self.probe_cells):
+            out["probes"] = np.array(d.probes, dtype=float).reshape(-1, len(self.probe_cells), len(PROBE_FIELDS))
         if self.mixture is None:
-            return {}
+            return out
         nm = self.mixture.nm
-        return {
-            "constituent_mass": np.array(d.constituent_mass, dtype=float).reshape(-1, nm),
-            "closure": np.array(d.closure, dtype=float).reshape(-1, len(STAT_KEYS)),
-            "initial_constituents": np.asarray(d.initial_constituents, dtype=float),
-        }
+        out.update(
+            constituent_mass=np.array(d.constituent_mass, dtype=float).reshape(-1, nm),
+            closure=np.array(d.closure, dtype=float).reshape(-1, len(STAT_KEYS)),
+            initial_constituents=np.asarray(d.initial_constituents, dtype=float),
+        )
+        if self.inclusions is not None:
+            out["inclusions"] = np.array(d.inclusions, dtype=np.int64)
+            out["converted"] = np.array(d.converted, dtype=float)
+        return out
 
     def checkpoint_extras(self) -> dict:
         """Arrays besides rho, W, E that a checkpoint of this simulation must hold (cells only):
@@ -262,7 +314,10 @@ class Simulation:
         if self.mixture is None:
             return {}
         s, inner = self.state, self.grid.interior
-        return {"X": np.moveaxis(s.X[(*inner, slice(None))], -1, 0).copy(), "p": s.p[inner].copy(), "c": s.c[inner].copy(), "cf": s.cf[inner].copy()}
+        out = {"X": np.moveaxis(s.X[(*inner, slice(None))], -1, 0).copy(), "p": s.p[inner].copy(), "c": s.c[inner].copy(), "cf": s.cf[inner].copy()}
+        if self.inclusions is not None:
+            out.update(self.inclusions.checkpoint())
+        return out
 
     # --------------------------------------------------------------- stepping
     @property
@@ -279,12 +334,26 @@ class Simulation:
 
     def stable_dt(self) -> float:
         s = self.state
+        for stage in self.stages:
+            if hasattr(stage, "limit_signal_speed"):
+                stage.limit_signal_speed(self, s)
         # multi-material scenes: the largest phase speed (frozen), an upper bound of Wood's
         rate = max_signal_rate(s.W, s.c if s.cf is None else s.cf, self.inv_dx, self.grid.ghosts, self.row_scratch)
         return self.scene.run.cfl / rate if rate > 0.0 else math.inf
 
     def step(self) -> float:
-        """Advance one accepted step; returns its dt [s]."""
+        """Advance one accepted step; returns its dt [s]. Grids below :data:`SERIAL_CELLS`
+        cells run on one thread."""
+        if not self.serial:
+            return self._step()
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return self._step()
+        finally:
+            numba.set_num_threads(threads)
+
+    def _step(self) -> float:
         stop = self.next_stop()
         dt = min(self.stable_dt(), stop - self.t)
         why = None
@@ -299,6 +368,8 @@ class Simulation:
         else:
             raise NumericalFailure(f"step {self.n + 1} at t = {self.t:.6g} s rejected {self.scene.run.max_rejections + 1} times: {why}")
         self.state, self.candidate = self.candidate, self.state
+        if self.inclusions is not None:
+            self.inclusions.accept()
         self.t = stop if dt == stop - self.t else self.t + dt
         self.n += 1
         self.dt = dt
@@ -309,7 +380,21 @@ class Simulation:
         if self.mixture is not None:
             d.constituent_mass.append(self.mixture.masses(self, self.state))
             d.closure.append(self.mixture.step_stats.row())
+        if self.inclusions is not None:
+            d.inclusions.append(self.inclusions.particles.count)
+            d.converted.append(self.inclusions.converted)
+        if len(self.probe_cells):
+            d.probes.append(self.probe_values())
         return dt
+
+    def probe_values(self) -> np.ndarray:
+        """(probes x :data:`PROBE_FIELDS`) of the accepted state; T is nan without cv."""
+        s, cells = self.state, tuple(self.probe_cells.T)
+        if self.mixture is None:
+            T = np.asarray(self.eos.temperature(s.rho[cells], s.e[cells]), dtype=float)
+        else:
+            T = self.mixture.temperature_at(s, self.probe_cells)
+        return np.column_stack([s.p[cells], s.rho[cells], T])
 
     def _advance(self, dt: float) -> None:
         """Build the candidate state at t + dt: one pass of the stages (order 1), or two
@@ -366,10 +451,13 @@ class Simulation:
             if material not in names:
                 raise KeyError(name)
             if self.mixture is None:
-                a = np.ones(self.grid.cells3)
+                a = np.ones(self.grid.cells3) * (self.grid.cell_volumes * s.rho[inner] if kind == "mass" else 1.0)
             else:
                 m = self.mixture.index[material]
-                a = s.X[(*inner, m)] if kind == "Y" else s.rho[inner] * s.X[(*inner, self.mixture.phi(m))]
+                if kind == "alpha":
+                    a = s.rho[inner] * s.X[(*inner, self.mixture.phi(m))]
+                else:
+                    a = s.X[(*inner, m)] * (self.grid.cell_volumes * s.rho[inner] if kind == "mass" else 1.0)
         else:
             raise KeyError(name)
         return np.array(a).reshape(self.grid.cells)

@@ -27,6 +27,15 @@ def fill_state_ghosts(sim, rho, W, E) -> None:
         fill_ghosts(W[..., d], g, kinds, d)
 
 
+def transported_fields(sim):
+    """(rho, Ebar, X) that the Lagrange, final and fractions stages transport: the cell's, or
+    the carrier's alone (per unit carrier mass) in scenes with inclusions."""
+    inc = sim.inclusions
+    if inc is None:
+        return sim.state.rho, sim.Eb, sim.state.X
+    return inc.rho_c, inc.Ec, inc.Xc
+
+
 class EulerStage:
     name = "euler"
     summary = "pressure forces: intermediate velocity and energy (+ artificial viscosity)"
@@ -47,7 +56,7 @@ class LagrangeStage:
     def run(self, sim, dt):
         grid = sim.grid
         if sim.limiter is None:
-            lagrange_stage(sim.state.rho, sim.Wb, *grid.area, grid.ghosts, dt, sim.dM)
+            lagrange_stage(transported_fields(sim)[0], sim.Wb, *grid.area, grid.ghosts, dt, sim.dM)
         else:
             s = sim.state
             lagrange_stage2(s.rho, s.W, s.p, s.c, *grid.area, grid.ghosts, dt, sim.limiter, sim.viscosity, sim.dM)
@@ -60,7 +69,8 @@ class FinalStage:
     def run(self, sim, dt):
         s, new, grid = sim.state, sim.candidate, sim.grid
         if sim.limiter is None:
-            frac = final_stage(s.rho, sim.Wb, sim.Eb, sim.dM, grid.volume, grid.ghosts, new.rho, new.W, new.E, sim.row_scratch)
+            rho, Eb, _ = transported_fields(sim)
+            frac = final_stage(rho, sim.Wb, Eb, sim.dM, grid.volume, grid.ghosts, new.rho, new.W, new.E, sim.row_scratch)
         else:
             frac = final_stage2(
                 s.rho, sim.Wb, sim.Eb, s.W, s.E, sim.dM, grid.volume, grid.ghosts, sim.limiter, new.rho, new.W, new.E, sim.row_scratch
@@ -95,9 +105,10 @@ class FractionsStage:
     summary = "transport of mass fractions, volumes and energies of the constituents by the mass fluxes"
 
     def run(self, sim, dt):
-        s, new, grid = sim.state, sim.candidate, sim.grid
+        new, grid = sim.candidate, sim.grid
         limiter = -1 if sim.limiter is None else sim.limiter
-        transport_fractions(s.rho, s.X, sim.dM, grid.volume, grid.ghosts, limiter, new.X)
+        rho, _, X = transported_fields(sim)
+        transport_fractions(rho, X, sim.dM, grid.volume, grid.ghosts, limiter, new.X)
         sim.mixture.fill_ghosts(sim, new.X)
 
 
@@ -123,18 +134,63 @@ class AveragingStage:
         n_bad = sim.mixture.average(sim, sim.candidate)
         if n_bad:
             raise StepRejected(f"{n_bad} mixed cell(s) have no admissible equilibrium state")
+        if sim.inclusions is not None:
+            sim.inclusions.scatter(sim, sim.candidate, sim.inclusions.trial)
+
+
+class InclusionWorkStage:
+    name = "inclusion_work"
+    summary = "Euler-stage work shared by volume with the inclusions; carrier density, energy and fractions for the transport"
+
+    def run(self, sim, dt):
+        sim.inclusions.share_work(sim)
+
+
+class InclusionStage:
+    name = "inclusions"
+    summary = "particles move with the interpolated velocity, carry mass, momentum and energy; cells = carrier + inclusions"
+
+    def run(self, sim, dt):
+        sim.inclusions.move(sim, dt)
+
+
+class PhaseTransitionStage:
+    name = "phase_transition"
+
+    def __init__(self, sim):
+        names = ", ".join(f"{sim.mixture.names[a]} -> {sim.mixture.names[b]}" for _, a, b in sim.inclusions.diagrams)
+        self.summary = f"phase transitions of the inclusions ({names}); converted cells equilibrated again"
+
+    def run(self, sim, dt):
+        n_bad = sim.inclusions.transform(sim, dt)
+        if n_bad:
+            raise StepRejected(f"{n_bad} cell(s) have no admissible equilibrium after the phase transition")
 
 
 def compose_stages(sim) -> tuple:
     """The stages the scene of ``sim`` needs, in order: the large-particles split step
     (with, in multi-material scenes, the transport of the constituents after the final
-    stage, the EOS of pure cells and the averaging stage of mixed cells), then one stage
-    per entry of ``sources`` (built by its plugin). A source stage runs inside the step's
+    stage, the EOS of pure cells and the averaging stage of mixed cells; with inclusions,
+    the work share before and the particle move after the carrier's transport, and the
+    phase transitions after the averaging stage when there are phase diagrams), then one stage
+    per entry of ``sources`` (built by its plugin), at the end or, when the stage names one
+    in its attribute ``before``, ahead of that stage. A source stage runs inside the step's
     retry loop, after the EOS update of the candidate state, so it must depend only on the
-    accepted state, ``sim.t`` and ``dt``."""
+    accepted state, ``sim.t`` and ``dt``; one that defines ``limit_signal_speed(sim, state)``
+    may raise ``state.c``/``cf`` before each CFL estimate."""
     if getattr(sim, "mixture", None) is None:
         split_step = (EulerStage(), LagrangeStage(), FinalStage(), BoundaryStage(), EOSStage())
-    else:
+    elif getattr(sim, "inclusions", None) is None:
         split_step = (EulerStage(), LagrangeStage(), FinalStage(), FractionsStage(), BoundaryStage(), MixtureEOSStage(), AveragingStage(sim))
-    sources = tuple(sim.registry["source"][cfg.type].build(cfg, sim) for cfg in getattr(sim.scene, "sources", ()))
-    return split_step + sources
+    else:
+        split_step = (
+            EulerStage(), InclusionWorkStage(), LagrangeStage(), FinalStage(), FractionsStage(), InclusionStage(),
+            BoundaryStage(), MixtureEOSStage(), AveragingStage(sim),
+        ) + ((PhaseTransitionStage(sim),) if sim.inclusions.diagrams else ())
+    stages = list(split_step)
+    for cfg in getattr(sim.scene, "sources", ()):
+        stage = sim.registry["source"][cfg.type].build(cfg, sim)
+        names = [s.name for s in stages]
+        before = getattr(stage, "before", None)
+        stages.insert(names.index(before) if before in names else len(stages), stage)
+    return tuple(stages)

@@ -15,6 +15,11 @@ class SourceConfig(StrictModel):
 
     type: str
 
+    def added_materials(self) -> list[str]:
+        """Carrier materials the source creates in the cells (e.g. detonation products) that
+        the initial state need not paint; they join the scene's mixture."""
+        return []
+
 
 class EOSConfig(StrictModel):
     """Base of every EOS parameter model. A plugin's subclass declares the tag field

@@ -20,7 +20,7 @@ Geometry = Literal["cartesian", "cylindrical", "axisymmetric"]
 #: number of grid axes of each curvilinear geometry (axis 0 is the radius r; axisymmetric: (r, z))
 CURVILINEAR_AXES = {"cylindrical": 1, "axisymmetric": 2}
 BoundaryKind = Literal["transmissive", "reflective", "periodic"]
-FieldName = Literal["rho", "u", "v", "w", "p", "e", "E", "T", "c", "alpha"]
+FieldName = Literal["rho", "u", "v", "w", "p", "e", "E", "T", "c", "alpha", "Y", "mass"]
 AXES = ("x", "y", "z")
 VELOCITY_FIELDS = ("u", "v", "w")
 
@@ -90,6 +90,17 @@ class InitialEntry(StrictModel):
         return self
 
 
+class InclusionConfig(StrictModel):
+    """Small particles (PIC) of one material seeded in the cells whose centre lies in
+    ``region``; they start at the carrier's pressure and velocity."""
+
+    material: str = Field(description="the inclusions' material (not a carrier material of the initial state)")
+    region: Optional[Region] = Field(None, description="the whole domain when absent")
+    volume_fraction: float = Field(gt=0.0, lt=1.0, description="volume of each seeded cell the inclusions take [-]")
+    per_cell: int = Field(1, ge=1, le=4096, description="particles per seeded cell")
+    rho: float = Field(gt=0.0, description="initial density of the inclusions [kg/m^3]")
+
+
 class ClosureConfig(StrictModel):
     """Base of every closure-rule parameter model (scene key ``closure``: the averaging stage
     of multi-material cells); a plugin's subclass declares the tag ``rule: Literal["<name>"]``."""
@@ -131,11 +142,19 @@ class RunConfig(StrictModel):
     max_rejections: int = Field(10, ge=0, description="step retries with halved dt before giving up")
 
 
+class ProbeConfig(StrictModel):
+    """A point whose cell's pressure, density and temperature are recorded every step."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="label of the probe")
+    point: list[float] = Field(description="[m], one entry per grid axis")
+
+
 class OutputConfig(StrictModel):
     path: Optional[str] = Field(None, description="HDF5 file; no file is written when absent")
     fields: list[FieldName] = Field(default_factory=lambda: ["rho", "u", "p", "e"])
     times: list[float] = Field(default_factory=list, description="snapshot times [s] besides the initial and final state")
     precision: Literal["float64", "float32"] = Field("float64", description="of snapshot fields (checkpoints stay float64)")
+    probes: list[ProbeConfig] = Field(default_factory=list, description="time histories of p, rho, T at points, every step")
 
 
 class SceneBase(StrictModel):
@@ -148,6 +167,7 @@ class SceneBase(StrictModel):
     numerics: NumericsConfig = NumericsConfig()
     run: RunConfig
     output: OutputConfig = OutputConfig()
+    inclusions: list[InclusionConfig] = Field(default_factory=list, description="small particles (PIC) homogenized into the cells")
 
     @property
     def ndim(self) -> int:
@@ -188,6 +208,13 @@ class SceneBase(StrictModel):
                 for key, vec in entry.region.vectors().items():
                     if len(vec) != n:
                         raise KeyedValueError(f"initial.{i}.region.{key}", f"needs {n} entries, one per axis")
+        for i, inc in enumerate(self.inclusions):
+            if inc.material not in self.materials:
+                raise KeyedValueError(f"inclusions.{i}.material", f"unknown material {inc.material!r}; the scene defines {sorted(self.materials)}")
+            if inc.region is not None:
+                for key, vec in inc.region.vectors().items():
+                    if len(vec) != n:
+                        raise KeyedValueError(f"inclusions.{i}.region.{key}", f"needs {n} entries, one per axis")
         for name in self.output.fields:
             if name in VELOCITY_FIELDS and VELOCITY_FIELDS.index(name) >= n:
                 raise KeyedValueError("output.fields", f"{name!r} is not a velocity component of a {n}D grid")
@@ -195,6 +222,14 @@ class SceneBase(StrictModel):
             for name, cfg in self.materials.items():
                 if getattr(cfg, "cv", 0.0) is None:
                     raise KeyedValueError(f"materials.{name}.cv", "output field T needs cv for every material")
+        for k, probe in enumerate(self.output.probes):
+            if len(probe.point) != n:
+                raise KeyedValueError(f"output.probes.{k}.point", f"needs {n} entries, one per axis")
+            for d, x in enumerate(probe.point):
+                if not self.grid.lower[d] <= x <= self.grid.upper[d]:
+                    raise KeyedValueError(f"output.probes.{k}.point", f"{x} lies outside the grid along axis {d} [{self.grid.lower[d]}, {self.grid.upper[d]}]")
+        if len({probe.name for probe in self.output.probes}) != len(self.output.probes):
+            raise KeyedValueError("output.probes", "probe names must be unique")
         for k, t in enumerate(self.output.times):
             if not 0.0 < t < self.run.t_end:
                 raise KeyedValueError(f"output.times.{k}", f"{t} is not inside (0, t_end = {self.run.t_end})")
@@ -226,8 +261,9 @@ def eos_config_type(registry):
 
 @functools.cache
 def build_scene_model(registry) -> type[SceneBase]:
-    """The scene model for ``registry``: ``materials`` maps names to EOS configs and,
-    when source plugins are installed, ``sources`` lists source configs (tag: type)."""
+    """The scene model for ``registry``: ``materials`` maps names to EOS configs and, when
+    such plugins are installed, ``sources`` lists source configs (tag: type), ``closure``
+    picks the closure rule (tag: rule) and ``phase_diagrams`` lists phase diagrams (tag: type)."""
     fields = {
         "materials": (dict[str, eos_config_type(registry)], Field(min_length=1, description="material name -> EOS config (tag: eos)")),
     }
@@ -239,5 +275,11 @@ def build_scene_model(registry) -> type[SceneBase]:
         fields["closure"] = (
             Optional[tagged_union(closures, "rule")],
             Field(None, description="closure rule of the averaging stage in multi-material scenes (tag: rule); pressure_relaxation when absent"),
+        )
+    diagrams = [spec.config_model for spec in registry["phase_diagram"].values()]
+    if diagrams:
+        fields["phase_diagrams"] = (
+            list[tagged_union(diagrams, "type")],
+            Field(default_factory=list, description="phase transitions of the inclusions (tag: type)"),
         )
     return create_model("Scene", __base__=SceneBase, **fields)

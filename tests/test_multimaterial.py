@@ -377,12 +377,12 @@ def test_refused_with_key(change, key, words):
 
 
 def test_too_many_materials_and_repeated_constituents_are_refused():
-    gases = {f"g{i}": {"eos": "ideal_gas", "gamma": 1.3 + 0.05 * i} for i in range(5)}
+    gases = {f"g{i}": {"eos": "ideal_gas", "gamma": 1.3 + 0.05 * i} for i in range(7)}
     initial = [{"material": "g0", "rho": 1.0, "p": 1.0}] + [
-        {"material": f"g{i}", "rho": 1.0, "p": 1.0, "region": {"box": {"lower": [i / 5], "upper": [(i + 1) / 5]}}} for i in range(1, 5)
+        {"material": f"g{i}", "rho": 1.0, "p": 1.0, "region": {"box": {"lower": [i / 7], "upper": [(i + 1) / 7]}}} for i in range(1, 7)
     ]
     scene = {"grid": {"cells": [10], "lower": [0.0], "upper": [1.0]}, "materials": gases, "initial": initial, "boundaries": {"x": ["reflective", "reflective"]}, "run": {"t_end": 1.0}}
-    with pytest.raises(SceneError, match="at most 4 materials") as info:
+    with pytest.raises(SceneError, match="at most 6 materials") as info:
         shockmix.Simulation(shockmix.load_scene(scene))
     assert info.value.key == "initial"
     twice = two_materials()

@@ -6,10 +6,15 @@ Layout::
     /grid/x, /grid/y, /grid/z       cell centres [m]
     /snapshots/NNNN        attrs: time [s], step, mass [kg], momentum [kg m/s] (per axis), energy [J]
         rho, u, ..., T     one dataset per requested field, shaped like the grid
-        alpha/<material>   volume fraction per constituent (output field ``alpha``)
+        alpha/<material>   volume fraction per constituent (output field ``alpha``; likewise
+                           ``Y/<material>`` mass fraction, ``mass/<material>`` mass per cell [kg])
+        inclusions/        where there are inclusions: positions (n, ndim) [m], mass [kg],
+                           volume [m^3], material (index into attrs materials), phase
+                           (product mass fraction [-])
     /checkpoint            the full float64 state (rho, W, E) of the latest snapshot,
                            attrs time, step, snapshot (next index), dt_history, for --resume
-    /diagnostics           time, dt, mass, momentum, energy per accepted step
+    /diagnostics           time, dt, mass, momentum, energy per accepted step; probes
+                           (steps x probes x fields, attrs names, fields) with output.probes
 
 ``0000`` is the initial state and the last snapshot the final one. Next to ``run.h5``
 an XDMF file ``run.xdmf`` lets ParaView open the snapshots.
@@ -24,6 +29,7 @@ import h5py
 import numpy as np
 
 from ..errors import SceneError
+from ..simulation import PROBE_FIELDS
 from .xdmf import write_xdmf
 
 
@@ -99,6 +105,11 @@ class RunFile:
         group.attrs.update(time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
         for name in sim.field_names(self.fields):  # "alpha" -> alpha/<material> per constituent
             group.create_dataset(name, data=sim.field(name).astype(self.dtype))
+        if sim.inclusions is not None:
+            inc = group.create_group("inclusions")
+            for name, data in sim.inclusions.snapshot().items():
+                inc.create_dataset(name, data=data)
+            inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
 
     def write_checkpoint(self, sim) -> None:
@@ -118,6 +129,8 @@ class RunFile:
             diag[key] = d[key]
         for key, value in sim.diagnostics_extras().items():
             diag[key] = value
+        if "probes" in diag:
+            diag["probes"].attrs.update(names=json.dumps([p.name for p in sim.scene.output.probes]), fields=json.dumps(list(PROBE_FIELDS)))
         diag.attrs.update(rejected=d["rejected"], initial=sim.diagnostics.initial)
         self.h5.flush()
 

@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 
-MAX_MATERIALS = 4
+MAX_MATERIALS = 6
 #: mass fraction (relative to the cell's sum) at or below which a constituent is a trace
 Y_TRACE = 1e-10
 
@@ -58,7 +58,7 @@ _OPS = ("pressure_point", "sound_speed2_point", "energy_point", "gruneisen_point
 _DISPATCH_CACHE: dict = {}
 
 
-def _dispatch(f0, f1, f2, f3):
+def _dispatch(f0, f1, f2, f3, f4, f5):
     @njit(**JIT)
     def call(m, a, b, prms):
         if m == 0:
@@ -67,7 +67,11 @@ def _dispatch(f0, f1, f2, f3):
             return f1(a, b, prms[1])
         if m == 2:
             return f2(a, b, prms[2])
-        return f3(a, b, prms[3])
+        if m == 3:
+            return f3(a, b, prms[3])
+        if m == 4:
+            return f4(a, b, prms[4])
+        return f5(a, b, prms[5])
 
     return call
 
@@ -388,25 +392,37 @@ def average_mixed_cells(rho, e, X, nm, ghosts, P, C2, EN, G, T, prms, solve, set
 
 
 @njit(**JIT)
+def cell_temperature(rho, e, X, i, j, k, nm, T, prms):
+    """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
+    mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell."""
+    ysum, best, ymax = classify(X, i, j, k, nm)
+    if is_pure(ysum, ymax):
+        return T(best, rho[i, j, k], e[i, j, k], prms)
+    acc = 0.0
+    yact = 0.0
+    for m in range(nm):
+        y = X[i, j, k, m]
+        if y > Y_TRACE * ysum:
+            acc += y * T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+            yact += y
+    return acc / yact
+
+
+@njit(**JIT)
 def mixture_temperature(rho, e, X, nm, T, prms, out):
-    """Temperature per cell: the dominant material's in pure cells, the mass-weighted mean of
-    the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in mixed cells."""
+    """:func:`cell_temperature` of every cell."""
     n0, n1, n2 = rho.shape
     for r in range(n1 * n2):
         j, k = r % n1, r // n1
         for i in range(n0):
-            ysum, best, ymax = classify(X, i, j, k, nm)
-            if is_pure(ysum, ymax):
-                out[i, j, k] = T(best, rho[i, j, k], e[i, j, k], prms)
-                continue
-            acc = 0.0
-            yact = 0.0
-            for m in range(nm):
-                y = X[i, j, k, m]
-                if y > Y_TRACE * ysum:
-                    acc += y * T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
-                    yact += y
-            out[i, j, k] = acc / yact
+            out[i, j, k] = cell_temperature(rho, e, X, i, j, k, nm, T, prms)
+
+
+@njit(**JIT)
+def cells_temperature(rho, e, X, cells, nm, T, prms, out):
+    """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
+    for c in range(cells.shape[0]):
+        out[c] = cell_temperature(rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm, T, prms)
 
 
 @njit(**JIT)

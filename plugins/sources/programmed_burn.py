@@ -41,9 +41,21 @@ re-applies itself to a state set from outside (``refresh``, at ``sim.t``).
 The initial state must hold the explosive as products at rho0 with e = E0/rho0: give
 its entries ``rho: rho0`` and ``p: p_v0``, the constant-volume explosion pressure
 (:func:`shockmix.plugins.eos.jwl.constant_volume_pressure`; TNT 8.3837e9 Pa); the source
-reports the exact value otherwise. The burn scales the pressure of the whole cell, so
-the explosive must be the scene's only material: burning one constituent of a
-multi-material scene (explosive next to copper) is not supported yet.
+reports the exact value otherwise. The burn scales the pressure of the whole cell, so in
+this form the explosive must be the scene's only material.
+
+Multi-material scenes (explosive next to copper): give ``products``, a ``jwl`` material,
+and let ``material`` be the *unreacted* explosive, any EOS whose internal energy holds the
+chemical energy (e.g. a stiffened gas whose formation energy ``q`` makes
+e(rho0, p0) = E0/rho0). The burn then converts mass: between t and t + dt a cell's
+unreacted constituent gives the share (F_new - F_old)/(1 - F_old) of its mass, with its
+specific volume and energy, to the products, and the cell is equilibrated again by the
+scene's closure rule. The cell's energy is untouched, so conservation is exact; the
+products appear at (rho0, E0/rho0), the constant-volume explosion state, and expand
+against the unreacted part. The stage runs before the averaging stage (``before``), so one
+equilibrium solve serves both. Cells that still hold unreacted explosive get the frozen
+sound speed ``cf`` >= D before each CFL estimate, so the front crosses at most ``cfl``
+cells per step.
 """
 
 from __future__ import annotations
@@ -55,7 +67,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
-from shockmix.errors import SceneError
+from shockmix.errors import SceneError, StepRejected
 from shockmix.hookspecs import hookimpl
 from shockmix.kernels.boundary import fill_ghosts
 from shockmix.kernels.options import NJIT
@@ -85,6 +97,12 @@ class ProgrammedBurnConfig(SourceConfig):
     plane: Optional[InitiationPlane] = Field(None, description="initiation plane; the detonation runs to both sides of it")
     time: float = Field(0.0, ge=0.0, description="initiation time [s]")
     width_cells: float = Field(2.0, gt=0.0, description="width of the burn-fraction ramp behind the front, in cells [-]")
+    products: Optional[str] = Field(
+        None, description="multi-material scenes: the products (a jwl material) into which the unreacted explosive `material` converts"
+    )
+
+    def added_materials(self) -> list[str]:
+        return [] if self.products is None else [self.products]
 
     @model_validator(mode="after")
     def _initiated(self):
@@ -112,6 +130,36 @@ def apply_burn(t_arrival, t, rate, omega, D, rho, p, c):
         p[i] = F * pj
         c[i] = math.sqrt(c2) if c2 > 0.0 else 0.0
     return n_open
+
+
+@njit(**NJIT)
+def convert_burnt(t_arrival, t0, t1, rate, X, nm, src, dst, D, cf):
+    """Mass transfer of the burn in multi-material cells (all cells, flat index over the
+    padded grid): the unreacted slot ``src`` gives the share (F1 - F0)/(1 - F0) of its mass,
+    volume and energy to the products slot ``dst`` (mixture layout of
+    :mod:`shockmix.kernels.mixture`); ``cf`` >= D where unreacted mass remains. Returns the
+    number of cells that converted mass (``t0 == t1``: only the ``cf`` floor)."""
+    n0, n1, n2 = X.shape[0], X.shape[1], X.shape[2]
+    converted = 0
+    for k in range(n2):
+        for j in range(n1):
+            for i in range(n0):
+                y = X[i, j, k, src]
+                if not y > 0.0:
+                    continue
+                ta = t_arrival[i + n0 * (j + n1 * k)]
+                f0 = min(max((t0 - ta) * rate, 0.0), 1.0)
+                f1 = min(max((t1 - ta) * rate, 0.0), 1.0)
+                if f1 > f0:
+                    share = 1.0 if f1 >= 1.0 else (f1 - f0) / (1.0 - f0)
+                    for c in range(3):
+                        moved = share * X[i, j, k, c * nm + src]
+                        X[i, j, k, c * nm + dst] += moved
+                        X[i, j, k, c * nm + src] = 0.0 if share == 1.0 else X[i, j, k, c * nm + src] - moved
+                    converted += 1
+                if X[i, j, k, src] > 0.0 and cf[i, j, k] < D:
+                    cf[i, j, k] = D
+    return converted
 
 
 def arrival_times(config: ProgrammedBurnConfig, D: float, mesh: list[np.ndarray], shape) -> np.ndarray:
@@ -152,6 +200,47 @@ class ProgrammedBurnStage:
         self._apply(state, sim.t)
 
 
+class ProductsBurnStage(ProgrammedBurnStage):
+    """The burn of one constituent of a multi-material scene: mass transfer to the products,
+    before the averaging stage equilibrates the cells."""
+
+    before = "averaging"
+
+    def __init__(self, sim, config: ProgrammedBurnConfig, D: float):
+        super().__init__(sim, config, D, 0.0)
+        self.converting = 0
+        m = sim.mixture
+        self.src, self.dst = m.index[config.material], m.index[config.products]
+        self.summary = (
+            f"programmed burn of {config.material!r} into {config.products!r} at D = {D:g} m/s: mass transfer ramped over "
+            f"{config.width_cells:g} cells (before the averaging stage)"
+        )
+
+    def run(self, sim, dt):
+        new = sim.candidate
+        self.converting = convert_burnt(self.t_arrival, sim.t, sim.t + dt, self.rate, new.X, sim.mixture.nm, self.src, self.dst, self.D, new.cf)
+
+    def refresh(self, sim, state):
+        self.limit_signal_speed(sim, state)
+
+    def limit_signal_speed(self, sim, state):
+        """cf >= D where unreacted explosive remains (called before each CFL estimate)."""
+        convert_burnt(self.t_arrival, sim.t, sim.t, self.rate, state.X, sim.mixture.nm, self.src, self.dst, self.D, state.cf)
+
+
+def _check_initiation(sim, config: ProgrammedBurnConfig, key: str) -> None:
+    n = sim.grid.ndim
+    for j, point in enumerate(config.origin):
+        if len(point) != n:
+            raise SceneError(f"needs {n} entries, one per axis", f"{key}.origin.{j}")
+    if config.plane is not None:
+        for part in ("point", "normal"):
+            if len(getattr(config.plane, part)) != n:
+                raise SceneError(f"needs {n} entries, one per axis", f"{key}.plane.{part}")
+        if not any(config.plane.normal):
+            raise SceneError("the normal must not be zero", f"{key}.plane.normal")
+
+
 def _index(sim, config) -> int:
     return next(i for i, c in enumerate(sim.scene.sources) if c is config)
 
@@ -164,6 +253,8 @@ def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
     if name not in scene.materials:
         raise SceneError(f"unknown material {name!r}; the scene defines {sorted(scene.materials)}", f"{key}.material")
     material = scene.materials[name]
+    if config.products is not None:
+        return _build_products_burn(sim, config, key)
     if material.eos != "jwl":
         raise SceneError(f"material {name!r} has eos: {material.eos}; programmed_burn needs a jwl material", f"{key}.material")
     if name != sim.material:
@@ -174,16 +265,7 @@ def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
     D = config.detonation_velocity if config.detonation_velocity is not None else material.D_CJ
     if D is None:
         raise SceneError(f"material {name!r} records no D_CJ; give detonation_velocity", f"{key}.detonation_velocity")
-    n = sim.grid.ndim
-    for j, point in enumerate(config.origin):
-        if len(point) != n:
-            raise SceneError(f"needs {n} entries, one per axis", f"{key}.origin.{j}")
-    if config.plane is not None:
-        for part in ("point", "normal"):
-            if len(getattr(config.plane, part)) != n:
-                raise SceneError(f"needs {n} entries, one per axis", f"{key}.plane.{part}")
-        if not any(config.plane.normal):
-            raise SceneError("the normal must not be zero", f"{key}.plane.normal")
+    _check_initiation(sim, config, key)
     eos = build_eos(material, sim.registry)
     e0 = material.E0 / material.rho0
     for j, entry in enumerate(scene.initial):
@@ -199,6 +281,24 @@ def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
                 f"initial.{j}.p",
             )
     return ProgrammedBurnStage(sim, config, float(D), material.omega)
+
+
+def _build_products_burn(sim, config: ProgrammedBurnConfig, key: str) -> ProductsBurnStage:
+    """The multi-material form: ``material`` unreacted, ``products`` a jwl material."""
+    scene = sim.scene
+    name = config.products
+    if name not in scene.materials:
+        raise SceneError(f"unknown material {name!r}; the scene defines {sorted(scene.materials)}", f"{key}.products")
+    products = scene.materials[name]
+    if products.eos != "jwl":
+        raise SceneError(f"material {name!r} has eos: {products.eos}; the products must be a jwl material", f"{key}.products")
+    if name == config.material:
+        raise SceneError("the products must be another material than the unreacted explosive", f"{key}.products")
+    D = config.detonation_velocity if config.detonation_velocity is not None else products.D_CJ
+    if D is None:
+        raise SceneError(f"material {name!r} records no D_CJ; give detonation_velocity", f"{key}.detonation_velocity")
+    _check_initiation(sim, config, key)
+    return ProductsBurnStage(sim, config, float(D))
 
 
 @hookimpl

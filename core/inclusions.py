@@ -1,0 +1,311 @@
+"""Inclusions: small particles (Harlow's particle-in-cell) homogenized into the carrier
+cells of the large-particles method, and the phase transitions of their material.
+
+Scene keys::
+
+    inclusions:                    # seeds particles
+      - material: graphite         # a material of the scene (not a carrier material)
+        region: {...}              # cells whose centre lies inside; the whole domain when absent
+        volume_fraction: 0.05      # of each seeded cell [-]
+        per_cell: 4                # particles per seeded cell
+        rho: 2266.0                # initial density [kg/m^3]; p, T and velocity are the carrier's
+    phase_diagrams:                # plugins (hook shockmix_phase_diagrams), tag: type
+      - {type: graphite_diamond, from: graphite, to: diamond, overpressure: 1.6e10}
+
+A step with inclusions (order 1) runs, after the Euler stage, ``inclusion_work`` (the
+Euler stage's work shared by volume between the carrier constituents and the particles;
+the carrier's own density, energy and mixture fields for the transport), the Lagrange,
+final and fractions stages on the carrier alone, ``inclusions`` (particles move with the
+intermediate velocity interpolated to their position and carry their mass, momentum and
+energy to the cell they end in; the cell becomes carrier plus inclusions), then the usual
+boundary, EOS and averaging stages, whose equilibrium states the particles take; with
+phase diagrams, ``phase_transition`` converts parent mass beyond the phase boundary and
+equilibrates the converted cells again. Mass, momentum and energy are conserved to
+round-off: every quantity leaves one cell exactly as it enters another.
+
+A phase diagram plugin's built object provides, for the kernels, ``transform_step_point(p, T,
+x, dt, params) -> x_new`` (the product's mass fraction after dt at (p, T)),
+``transform_point(rho_from, e_from, params_from, params_to) -> (rho_to, e_to)`` (the state of
+converted mass), ``params`` (float64 array) and ``bind(eos_from, eos_to)`` (a copy bound to
+the scene's EOS objects of the two materials).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .errors import SceneError
+from .kernels import particles as K
+from .kernels.boundary import fill_ghosts
+
+#: particle arrays written to checkpoints (prefix ``inclusions_``)
+PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "alive")
+
+
+@dataclass
+class Particles:
+    """Struct of arrays of the inclusions (see :mod:`shockmix.kernels.particles`)."""
+
+    pos: np.ndarray
+    mass: np.ndarray
+    mat: np.ndarray
+    prod: np.ndarray
+    frac: np.ndarray
+    v: np.ndarray
+    en: np.ndarray
+    alive: np.ndarray
+
+    def copy(self) -> "Particles":
+        return Particles(*(getattr(self, f.name).copy() for f in fields(self)))
+
+    def copy_from(self, other: "Particles") -> None:
+        for f in fields(self):
+            getattr(self, f.name)[...] = getattr(other, f.name)
+
+    @property
+    def count(self) -> int:
+        """Particles still in the domain."""
+        return int(self.alive.sum())
+
+
+def carrier_materials(scene) -> set[str]:
+    """The carrier: materials painted by the initial entries and those the sources create."""
+    names = set()
+    for entry in scene.initial:
+        names.update([entry.material] if entry.material else [c.material for c in entry.constituents])
+    for cfg in getattr(scene, "sources", ()):
+        names.update(cfg.added_materials())
+    return names
+
+
+def inclusion_materials(scene) -> list[str]:
+    """Materials of the inclusions and of the products of the scene's phase diagrams."""
+    names = [cfg.material for cfg in getattr(scene, "inclusions", ())]
+    for cfg in getattr(scene, "phase_diagrams", ()):
+        names += [cfg.from_, cfg.to]
+    return names
+
+
+def cell_offsets(n: int, ndim: int) -> np.ndarray:
+    """``n`` positions inside the unit cell (n, ndim), the same in every cell: evenly spaced in
+    1D, the additive recurrence of the generalised golden ratio in 2D/3D (M. Roberts, 2018:
+    alpha_d = phi_D^-(d+1), phi_D the root of x^(D+1) = x + 1), a low-discrepancy layout
+    without a random seed."""
+    s = np.arange(n)[:, None]
+    if ndim == 1:
+        return (s + 0.5) / n
+    phi = 2.0
+    for _ in range(60):
+        phi = (1.0 + phi) ** (1.0 / (ndim + 1))
+    alpha = phi ** -np.arange(1, ndim + 1)
+    return (0.5 + s * alpha[None, :]) % 1.0
+
+
+class Inclusions:
+    """The particles of a scene, their scratch arrays, and the operations of the stages."""
+
+    def __init__(self, sim, mixture):
+        scene, grid = sim.scene, sim.grid
+        if scene.numerics.order != 1:
+            raise SceneError("inclusions run with the first-order method only (numerics.order: 1)", "numerics.order")
+        carriers = carrier_materials(scene)
+        for i, cfg in enumerate(scene.inclusions):
+            if cfg.material not in scene.materials:
+                raise SceneError(f"unknown material {cfg.material!r}; the scene defines {sorted(scene.materials)}", f"inclusions.{i}.material")
+            if cfg.material in carriers:
+                raise SceneError(f"{cfg.material!r} is a carrier material of the initial state; an inclusion material must not be", f"inclusions.{i}.material")
+        self.mixture = mixture
+        self.carrier = np.array([1 if name in carriers else 0 for name in mixture.names], dtype=np.int64)
+        self.diagrams = self._bind_diagrams(sim, mixture, carriers)
+        self.lower = np.array(list(grid.lower) + [0.0] * (3 - grid.ndim))
+        self.upper = np.array(list(grid.upper) + [1.0] * (3 - grid.ndim))
+        self.ndim = grid.ndim
+        shape = grid.shape
+        self.acc = np.zeros((*shape, 2 + grid.ndim), order="F")
+        self.rho_c = np.zeros(shape, order="F")
+        self.Ec = np.zeros(shape, order="F")
+        self.Xc = np.zeros((*shape, 3 * mixture.nm), order="F")
+        self.particles: Particles | None = None
+        self.trial: Particles | None = None
+        self.left = 0
+        self.converted = 0.0
+        self.failed_conversions = 0
+
+    def _bind_diagrams(self, sim, mixture, carriers) -> list:
+        """[(built diagram bound to the scene's EOS, from slot, to slot)] per ``phase_diagrams`` entry."""
+        out, parents = [], set()
+        for i, cfg in enumerate(getattr(sim.scene, "phase_diagrams", ())):
+            key = f"phase_diagrams.{i}"
+            for part, name in (("from", cfg.from_), ("to", cfg.to)):
+                if name not in sim.scene.materials:
+                    raise SceneError(f"unknown material {name!r}; the scene defines {sorted(sim.scene.materials)}", f"{key}.{part}")
+                if name in carriers:
+                    raise SceneError(f"{name!r} is a carrier material; phase diagrams apply to inclusions", f"{key}.{part}")
+            if cfg.from_ in parents:
+                raise SceneError(f"{cfg.from_!r} already has a phase diagram", f"{key}.from")
+            parents.add(cfg.from_)
+            src, dst = mixture.index[cfg.from_], mixture.index[cfg.to]
+            try:
+                diagram = sim.registry["phase_diagram"][cfg.type].build(cfg).bind(mixture.eos[src], mixture.eos[dst])
+            except TypeError as err:
+                raise SceneError(str(err), key) from None
+            out.append((diagram, src, dst))
+        return out
+
+    # ------------------------------------------------------------------ initial state
+    def seed(self, sim, rho, p, e, X):
+        """Particles of the ``inclusions`` entries on the painted carrier (``cells3`` arrays
+        ``rho``, ``p``, ``e``, ``X``): ``per_cell`` particles holding ``volume_fraction`` of each
+        seeded cell, at the carrier's pressure. Returns the cell's (rho, e, X) with the carrier
+        in the volume the particles' deposit leaves and the carrier slots per unit cell mass;
+        the inclusion slots are deposited from the particles afterwards."""
+        grid, mixture = sim.grid, self.mixture
+        shape = grid.cells3
+        mesh = grid.mesh()
+        frac_total = np.zeros(shape)
+        parts = []
+        for i, cfg in enumerate(sim.scene.inclusions):
+            mask = np.ones(shape, bool) if cfg.region is None else np.broadcast_to(cfg.region.shape.contains(mesh), shape)
+            frac_total[mask] += cfg.volume_fraction
+            if np.any(frac_total >= 1.0):
+                raise SceneError("the inclusions fill a cell's whole volume; volume fractions must sum to less than 1", f"inclusions.{i}.volume_fraction")
+            m = mixture.index[cfg.material]
+            eos = mixture.eos[m]
+            cells = np.argwhere(mask)
+            p_cells = p[tuple(cells.T)]
+            e_inc = np.asarray(eos.internal_energy(np.full(len(cells), cfg.rho), p_cells), dtype=float)
+            c_inc = np.asarray(eos.sound_speed(np.full(len(cells), cfg.rho), e_inc), dtype=float)
+            if not (np.all(np.isfinite(e_inc)) and np.all(np.isfinite(c_inc))):
+                raise SceneError(f"rho = {cfg.rho} at the carrier's pressure is not an admissible state of {cfg.material!r}", f"inclusions.{i}.rho")
+            parts.append((cfg, m, mask, cells, e_inc))
+        if not parts:
+            return rho, e, X
+        self.particles = self._make_particles(sim, parts)
+        self.trial = self.particles.copy()
+        # the carrier holds the volume the particles' cloud-in-cell shares leave, so that the
+        # initial state is in equilibrium wherever the deposit is smoothed (region edges, axis)
+        P, acc = self.particles, np.zeros((*grid.shape, 3), order="F")
+        K.deposit_totals(P.pos, P.mass, P.frac, P.v, P.en, P.alive, self.lower, sim.inv_dx, grid.ghosts, sim.boundary_kinds, acc)
+        vol = grid.cell_volumes
+        inc_mass, inc_volume, inc_energy = (acc[(*grid.interior, c)] / vol for c in range(3))
+        if np.any(inc_volume >= 1.0):
+            raise SceneError("the inclusions fill a cell's whole volume; volume fractions must sum to less than 1", "inclusions")
+        carrier_mass = (1.0 - inc_volume) * rho
+        total = carrier_mass + inc_mass
+        return total, (carrier_mass * e + inc_energy) / total, X * (carrier_mass / total)[..., None]
+
+    def _make_particles(self, sim, parts) -> Particles:
+        grid = sim.grid
+        nd = grid.ndim
+        vol = grid.cell_volumes
+        chunks = []
+        for cfg, m, mask, cells, e_inc in parts:
+            n = cfg.per_cell
+            offsets = cell_offsets(n, nd)
+            lower_corner = np.array(grid.lower) + cells[:, :nd] * np.array(grid.spacing)
+            pos = (lower_corner[:, None, :] + offsets[None, :, :] * np.array(grid.spacing)).reshape(-1, nd)
+            mass = np.repeat(cfg.volume_fraction * cfg.rho * vol[tuple(cells.T)] / n, n)
+            en = np.repeat(e_inc, n)
+            chunks.append((pos, mass, m, en, 1.0 / cfg.rho))
+        count = sum(len(c[1]) for c in chunks)
+        prod_of = {src: dst for _, src, dst in self.diagrams}
+        P = Particles(
+            pos=np.zeros((count, 3)), mass=np.zeros(count), mat=np.zeros(count, np.int64), prod=np.full(count, -1, np.int64),
+            frac=np.zeros(count), v=np.zeros((count, 2)), en=np.zeros((count, 2)), alive=np.ones(count, np.bool_),
+        )
+        start = 0
+        for pos, mass, m, en, v in chunks:
+            sl = slice(start, start + len(mass))
+            P.pos[sl, :nd], P.mass[sl], P.mat[sl], P.prod[sl] = pos, mass, m, prod_of.get(m, -1)
+            P.v[sl, :], P.en[sl, 0], P.en[sl, 1] = v, en, en
+            start += len(mass)
+        return P
+
+    # ------------------------------------------------------------------ kernels
+    def _geometry(self, sim):
+        return self.lower, sim.inv_dx, sim.grid.ghosts
+
+    def deposit(self, sim, s, P: Particles) -> None:
+        """Inclusion slots of ``s.X`` from the particles ``P``, ghosts filled."""
+        lower, inv_dx, ghosts = self._geometry(sim)
+        K.deposit_slots(s.rho, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds, sim.grid.volume)
+        self.mixture.fill_ghosts(sim, s.X)
+
+    def scatter(self, sim, s, P: Particles | None = None) -> None:
+        """Particles take the equilibrium phase states of their cells in ``s``."""
+        P = self.particles if P is None else P
+        lower, inv_dx, ghosts = self._geometry(sim)
+        K.scatter_states(s.X, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
+
+    def share_work(self, sim) -> None:
+        """Start of a step attempt: the trial particles from the accepted ones, the Euler stage's
+        work shared, the carrier fields of the transport (ghosts filled)."""
+        self.trial.copy_from(self.particles)
+        s, P, grid = sim.state, self.trial, sim.grid
+        lower, inv_dx, ghosts = self._geometry(sim)
+        K.share_work(
+            s.rho, sim.Wb, sim.Eb, s.e, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.alive,
+            lower, inv_dx, ghosts, sim.boundary_kinds, grid.volume, self.acc, self.rho_c, self.Ec, self.Xc,
+        )
+        kinds = sim.boundary_kinds
+        fill_ghosts(self.rho_c, ghosts, kinds, -1)
+        fill_ghosts(self.Ec, ghosts, kinds, -1)
+        self.mixture.fill_ghosts(sim, self.Xc)
+
+    def move(self, sim, dt: float) -> None:
+        """Particles advanced; the candidate cells become carrier + inclusions."""
+        new, P, grid = sim.candidate, self.trial, sim.grid
+        lower, inv_dx, ghosts = self._geometry(sim)
+        self.left = K.move_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.acc)
+        K.homogenize(new.rho, new.W, new.E, new.X, self.carrier, ghosts, grid.volume, self.acc)
+        self.deposit(sim, new, P)
+
+    def transform(self, sim, dt: float) -> int:
+        """Phase transitions of the trial particles on the candidate state (the converted mass
+        [kg] of the step in :attr:`converted`); the converted cells are equilibrated again.
+        Returns the number of inadmissible cells of that equilibrium."""
+        new, P, mixture = sim.candidate, self.trial, self.mixture
+        k = mixture.kernels
+        converted, failed = 0.0, 0
+        for diagram, src, dst in self.diagrams:
+            c, f = K.phase_step(
+                k.pressure, k.temperature, mixture.prms, diagram.transform_step_point, diagram.transform_point, diagram.params,
+                src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
+            )
+            converted, failed = converted + c, failed + f
+        self.converted, self.failed_conversions = converted, failed
+        if converted > 0.0:
+            self.deposit(sim, new, P)
+            n_bad = mixture.average(sim, new)
+            self.scatter(sim, new, P)
+            return int(n_bad)
+        return 0
+
+    def accept(self) -> None:
+        """The trial particles become the accepted ones (after an accepted step)."""
+        self.particles, self.trial = self.trial, self.particles
+
+    # ------------------------------------------------------------------ output
+    def snapshot(self) -> dict:
+        """Arrays of the particles in the domain: positions (n, ndim) [m], mass [kg], volume
+        [m^3], material (parent slot), phase (product mass fraction)."""
+        P = self.particles
+        keep = P.alive
+        volume = P.mass * ((1.0 - P.frac) * P.v[:, 0] + P.frac * P.v[:, 1])
+        return {
+            "positions": P.pos[keep, : self.ndim], "mass": P.mass[keep], "volume": volume[keep],
+            "material": P.mat[keep], "phase": P.frac[keep],
+        }
+
+    def checkpoint(self) -> dict:
+        return {f"inclusions_{name}": getattr(self.particles, name).copy() for name in PARTICLE_ARRAYS}
+
+    def restore(self, extras) -> None:
+        self.particles = Particles(*(np.array(extras[f"inclusions_{name}"]) for name in PARTICLE_ARRAYS))
+        self.particles.alive = self.particles.alive.astype(np.bool_)
+        self.trial = self.particles.copy()
+
+    def total_mass(self) -> float:
+        return float(K.inclusion_mass(self.particles.mass, self.particles.alive))

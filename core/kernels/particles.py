@@ -1,0 +1,368 @@
+"""Particle-in-cell kernels of the inclusions (Harlow's PIC, homogenized into the
+large-particles cells).
+
+Particle arrays (length N, one entry per inclusion): ``pos[p, d]`` position [m] per grid
+axis (3 columns, unused axes 0), ``mass[p]`` [kg] (per radian in curvilinear grids),
+``mat[p]`` the mixture slot of the parent material, ``prod[p]`` the slot of its phase
+diagram's product (-1: none), ``frac[p]`` the product's share of the mass [-], ``v[p, a]``
+and ``en[p, a]`` the specific volume [m^3/kg] and internal energy [J/kg] of phase ``a``
+(0 parent, 1 product), ``alive[p]`` False once it has left the domain.
+
+Mixture slots follow :mod:`.mixture` (``X[..., m]`` = Y_m, ``X[..., M + m]`` = phi_m,
+``X[..., 2 M + m]`` = q_m, per unit cell mass); ``carrier[m]`` is 1 for the slots of
+carrier materials (transported by the mass fluxes), 0 for inclusion slots (summed from the
+particles). The cell density counts both; the carrier arrays of the transport (``rho_c``,
+``Ec``, ``Xc``: per unit carrier mass) leave the inclusions out.
+
+Every loop over particles is serial and in index order, so sums are reproducible.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .boundary import PERIODIC, REFLECTIVE
+from .options import INLINE, NJIT
+
+
+@njit(**INLINE)
+def _phase_mass(mass, frac, p, a):
+    return mass[p] * (1.0 - frac[p]) if a == 0 else mass[p] * frac[p]
+
+
+@njit(**INLINE)
+def _slot(mat, prod, p, a):
+    return mat[p] if a == 0 else prod[p]
+
+
+@njit(**INLINE)
+def _fold(b, d, ghosts, kinds, shape):
+    """A cell index one layer beyond the interior along ``d`` mapped to the interior cell that
+    receives its share: the periodic image, else the nearest interior cell (the mirror)."""
+    g = ghosts[d]
+    n = shape[d] - 2 * g
+    if b < g:
+        return b + n if kinds[d, 0] == PERIODIC else g
+    if b >= g + n:
+        return b - n if kinds[d, 1] == PERIODIC else g + n - 1
+    return b
+
+
+@njit(**INLINE)
+def cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, fold, idx, wts):
+    """Cloud-in-cell weights of particle ``p``: the up to 8 cells around it (linear in each
+    active axis between cell centres) in ``idx[c, :]`` with weights ``wts[c]`` summing to 1;
+    with ``fold`` the shares of ghost cells go to the interior cells that own them (for
+    deposits), without it the raw ghost indices are kept (for interpolating a field whose
+    ghosts hold the boundary values). Returns the number of cells."""
+    n = 0
+    for corner in range(8):
+        weight = 1.0
+        skip = False
+        for a in range(3):
+            bit = (corner >> a) & 1
+            if ghosts[a] == 0:
+                if bit:
+                    skip = True
+                idx[n, a] = 0
+                continue
+            s = (pos[p, a] - lower[a]) * inv_dx[a] - 0.5 + ghosts[a]
+            b = int(math.floor(s))
+            w = s - b
+            b += bit
+            idx[n, a] = _fold(b, a, ghosts, kinds, shape) if fold else b
+            weight *= w if bit else 1.0 - w
+        if not skip:
+            wts[n] = weight
+            n += 1
+    return n
+
+
+@njit(**INLINE)
+def _kinetic(W, i, j, k):
+    kin = 0.0
+    for d in range(W.shape[3]):
+        kin += 0.5 * W[i, j, k, d] * W[i, j, k, d]
+    return kin
+
+
+@njit(**NJIT)
+def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc):
+    """The Euler stage's work on each cell, ``de = Ebar - |Wbar|^2/2 - e``, shared by volume
+    (the isostrain p dV work): each inclusion phase gains ``sum_c w_c rho_c de_c v_a`` per
+    unit mass (w_c its cloud-in-cell weights), each carrier constituent ``alpha_m de`` (its
+    q_m); then the carrier fields of the transport on the interior cells: ``rho_c = rho -
+    (inclusion mass)/V``, ``Ec`` such that the cell's total energy is the carrier's plus its
+    share of the inclusions' (internal + kinetic) exactly, and ``Xc`` (carrier slots per unit
+    carrier mass, inclusion slots 0). ``acc[..., 0:2]`` is scratch (inclusion mass and energy
+    per cell)."""
+    n0, n1, n2 = rho.shape
+    nm = carrier.size
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    acc[...] = 0.0
+    for p in range(mass.size):
+        if not alive[p]:
+            continue
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
+        work = 0.0
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            work += wts[c] * rho[i, j, k] * (Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k])
+        e_p = 0.0
+        for a in range(2):
+            ma = _phase_mass(mass, frac, p, a)
+            if ma > 0.0:
+                en[p, a] += work * v[p, a]
+                e_p += ma * en[p, a]
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            acc[i, j, k, 0] += wts[c] * mass[p]
+            acc[i, j, k, 1] += wts[c] * (e_p + mass[p] * _kinetic(Wb, i, j, k))
+    for k in range(ghosts[2], n2 - ghosts[2]):
+        for j in range(ghosts[1], n1 - ghosts[1]):
+            for i in range(ghosts[0], n0 - ghosts[0]):
+                r = rho[i, j, k]
+                inv_v = 1.0 / volume[i]
+                rc = r - acc[i, j, k, 0] * inv_v
+                de = Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k]
+                rho_c[i, j, k] = rc
+                Ec[i, j, k] = (r * Eb[i, j, k] - acc[i, j, k, 1] * inv_v) / rc
+                scale = r / rc
+                for m in range(nm):
+                    if carrier[m]:
+                        phi = X[i, j, k, nm + m]
+                        Xc[i, j, k, m] = X[i, j, k, m] * scale
+                        Xc[i, j, k, nm + m] = phi * scale
+                        Xc[i, j, k, 2 * nm + m] = (X[i, j, k, 2 * nm + m] + r * phi * de) * scale
+                    else:
+                        Xc[i, j, k, m] = 0.0
+                        Xc[i, j, k, nm + m] = 0.0
+                        Xc[i, j, k, 2 * nm + m] = 0.0
+
+
+@njit(**NJIT)
+def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, acc):
+    """Advance every particle with the intermediate velocity ``Wbar`` interpolated to its
+    position (cloud-in-cell weights, forward Euler over dt [s]). A particle carries its
+    share of its cells' momentum and energy, ``m sum_c w_c Wbar_c`` and ``m (e + sum_c w_c
+    |Wbar_c|^2/2)``, and deposits them, with its mass, by the weights at its new position.
+    Boundaries: periodic sides wrap, reflective sides mirror the position; through a
+    transmissive side the particle leaves the domain (``alive`` False). ``acc[..., 0]``
+    receives the inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]`` energy
+    per cell. Returns the number of particles that left."""
+    nd = Wb.shape[3]
+    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    mom = np.empty(3)
+    vel = np.empty(3)
+    acc[...] = 0.0
+    left = 0
+    for p in range(mass.size):
+        if not alive[p]:
+            continue
+        for d in range(3):
+            mom[d] = 0.0
+            vel[d] = 0.0
+        kin = 0.0
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            kin += wts[c] * _kinetic(Wb, i, j, k)
+            for d in range(nd):
+                mom[d] += wts[c] * Wb[i, j, k, d]
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, False, idx, wts)
+        for c in range(nc):
+            for d in range(nd):
+                vel[d] += wts[c] * Wb[idx[c, 0], idx[c, 1], idx[c, 2], d]
+        energy = mass[p] * (kin + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
+        out = False
+        for d in range(nd):
+            x = pos[p, d] + vel[d] * dt
+            lo, hi = lower[d], upper[d]
+            if x < lo or x >= hi:
+                side = 0 if x < lo else 1
+                kind = kinds[d, side]
+                if kind == PERIODIC:
+                    x = x + (hi - lo) if side == 0 else x - (hi - lo)
+                elif kind == REFLECTIVE:
+                    x = 2.0 * lo - x if side == 0 else 2.0 * hi - x
+                    if x >= hi:  # the mirror of a point just past the upper face
+                        x = np.nextafter(hi, lo)
+                else:
+                    out = True
+            pos[p, d] = x
+        if out:
+            alive[p] = False
+            left += 1
+            continue
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            acc[i, j, k, 0] += wts[c] * mass[p]
+            for d in range(nd):
+                acc[i, j, k, 1 + d] += wts[c] * mass[p] * mom[d]
+            acc[i, j, k, 1 + nd] += wts[c] * energy
+    return left
+
+
+@njit(**NJIT)
+def homogenize(rho, W, E, X, carrier, ghosts, volume, acc):
+    """Cells = carrier (``rho``, ``W``, ``E`` of the carrier's transport, ``X`` per unit
+    carrier mass on entry) + the inclusions' shares at the end of the step (``acc`` of
+    :func:`move_particles`), in place on the interior cells: density, velocity and energy
+    of the whole cell; carrier slots of ``X`` rescaled to per unit cell mass."""
+    n0, n1, n2 = rho.shape
+    nd = W.shape[3]
+    nm = carrier.size
+    for k in range(ghosts[2], n2 - ghosts[2]):
+        for j in range(ghosts[1], n1 - ghosts[1]):
+            for i in range(ghosts[0], n0 - ghosts[0]):
+                inv_v = 1.0 / volume[i]
+                rc = rho[i, j, k]
+                r = rc + acc[i, j, k, 0] * inv_v
+                for d in range(nd):
+                    W[i, j, k, d] = (rc * W[i, j, k, d] + acc[i, j, k, 1 + d] * inv_v) / r
+                E[i, j, k] = (rc * E[i, j, k] + acc[i, j, k, 1 + nd] * inv_v) / r
+                rho[i, j, k] = r
+                scale = rc / r
+                for m in range(nm):
+                    if carrier[m]:
+                        X[i, j, k, m] *= scale
+                        X[i, j, k, nm + m] *= scale
+                        X[i, j, k, 2 * nm + m] *= scale
+
+
+@njit(**NJIT)
+def deposit_slots(rho, X, carrier, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, volume):
+    """Inclusion slots of ``X`` (mass fraction, volume and energy per unit cell mass) summed
+    from the particles' cloud-in-cell shares, at the cell density ``rho``."""
+    n0, n1, n2 = rho.shape
+    nm = carrier.size
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    for k in range(ghosts[2], n2 - ghosts[2]):
+        for j in range(ghosts[1], n1 - ghosts[1]):
+            for i in range(ghosts[0], n0 - ghosts[0]):
+                for m in range(nm):
+                    if not carrier[m]:
+                        X[i, j, k, m] = 0.0
+                        X[i, j, k, nm + m] = 0.0
+                        X[i, j, k, 2 * nm + m] = 0.0
+    for p in range(mass.size):
+        if not alive[p]:
+            continue
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            share = wts[c] / (rho[i, j, k] * volume[i])
+            for a in range(2):
+                ma = _phase_mass(mass, frac, p, a)
+                if ma > 0.0:
+                    m = _slot(mat, prod, p, a)
+                    X[i, j, k, m] += ma * share
+                    X[i, j, k, nm + m] += ma * v[p, a] * share
+                    X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
+
+
+@njit(**NJIT)
+def deposit_totals(pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, acc):
+    """Inclusion mass [kg], volume [m^3] and internal energy [J] per cell from the particles'
+    cloud-in-cell shares, into ``acc[..., 0:3]`` (padded, interior cells)."""
+    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    acc[...] = 0.0
+    for p in range(mass.size):
+        if not alive[p]:
+            continue
+        volume = mass[p] * ((1.0 - frac[p]) * v[p, 0] + frac[p] * v[p, 1])
+        energy = mass[p] * ((1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            acc[i, j, k, 0] += wts[c] * mass[p]
+            acc[i, j, k, 1] += wts[c] * volume
+            acc[i, j, k, 2] += wts[c] * energy
+
+
+@njit(**NJIT)
+def scatter_states(X, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds):
+    """Each particle phase takes the equilibrium state of its slot in its cells, averaged with
+    its cloud-in-cell weights (Bakhvalov homogenization: inclusions of one material share the
+    state of their cell): v = phi/Y, e = q/Y over the cells where the slot holds mass."""
+    nm = X.shape[3] // 3
+    shape = (X.shape[0], X.shape[1], X.shape[2])
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    for p in range(mass.size):
+        if not alive[p]:
+            continue
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+        for a in range(2):
+            if not _phase_mass(mass, frac, p, a) > 0.0:
+                continue
+            m = _slot(mat, prod, p, a)
+            wsum = 0.0
+            vs = 0.0
+            es = 0.0
+            for c in range(nc):
+                i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+                y = X[i, j, k, m]
+                phi = X[i, j, k, nm + m]
+                if y > 0.0 and phi > 0.0:
+                    wsum += wts[c]
+                    vs += wts[c] * phi / y
+                    es += wts[c] * X[i, j, k, 2 * nm + m] / y
+            if wsum > 0.0:
+                v[p, a] = vs / wsum
+                en[p, a] = es / wsum
+
+
+@njit(**NJIT)
+def inclusion_mass(mass, alive):
+    """Total mass of the particles still in the domain [kg] (serial, index order)."""
+    total = 0.0
+    for p in range(mass.size):
+        if alive[p]:
+            total += mass[p]
+    return total
+
+
+@njit(nogil=True, error_model="numpy")
+def phase_step(P, T, prms, step, transform, params, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt):
+    """Phase transition of the particles whose parent slot is ``src`` and product slot
+    ``dst``: the phase diagram's ``step(p, T, x, dt, params) -> x_new`` at the parent phase's
+    (p, T) advances the product fraction; the converted mass takes the state
+    ``transform(rho_from, e_from, prms[src], prms[dst]) -> (rho_to, e_to)`` and mixes,
+    mass-weighted, into the particle's product phase. The cell's energy is untouched: the
+    averaging stage that follows re-equilibrates the cell (the surroundings do the p dV
+    work of the volume change). Not cached (it receives functions); returns
+    (converted mass [kg], particles whose conversion had no admissible product state)."""
+    converted = 0.0
+    failed = 0
+    for p in range(mass.size):
+        x = frac[p]
+        if not alive[p] or mat[p] != src or prod[p] != dst or x >= 1.0:
+            continue
+        rho_from = 1.0 / v[p, 0]
+        e_from = en[p, 0]
+        x_new = step(P(src, rho_from, e_from, prms), T(src, rho_from, e_from, prms), x, dt, params)
+        if not x_new > x:
+            continue
+        rho_to, e_to = transform(rho_from, e_from, prms[src], prms[dst])
+        if not (rho_to > 0.0 and math.isfinite(e_to)):
+            failed += 1
+            continue
+        dx = x_new - x
+        if x > 0.0:
+            v[p, 1] = (x * v[p, 1] + dx / rho_to) / x_new
+            en[p, 1] = (x * en[p, 1] + dx * e_to) / x_new
+        else:
+            v[p, 1] = 1.0 / rho_to
+            en[p, 1] = e_to
+        frac[p] = x_new
+        converted += mass[p] * dx
+    return converted, failed

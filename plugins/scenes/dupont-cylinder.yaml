@@ -1,0 +1,32 @@
+description: "Explosive shock synthesis of diamond (the DuPont process, US 3,401,019, 1968; the flagship scene of Sandrakov, MCIT 2020): a copper cylinder (r < 10 mm) holding graphite inclusions (5 % by mass, 17.2 % by volume) inside a 10 mm TNT tube in air, detonated on its outer surface; the converging shock turns graphite into diamond beyond the Berman-Simon line plus a 24 GPa kinetic over-pressure (onset near 30 GPa, DeCarli & Jamieson 1961). 1D cylindrical (r), 600 cells of 50 um, 5 us. Probes on the axis and at mid-radius of the core; diamond yield per step in /diagnostics/constituent_mass. See docs/dupont.md for the parameters and their sources."
+grid: {geometry: cylindrical, cells: [600], lower: [0.0], upper: [0.03]}
+materials:
+  copper: {eos: mie_gruneisen, preset: copper}
+  graphite: {eos: graphite}
+  diamond: {eos: diamond}
+  # unreacted TNT: stiffened gas with gamma = Grueneisen + 1 = 3 and p_inf = rho0 c0^2 / gamma for
+  # the bulk sound speed c0 = 2390 m/s of cast TNT (LASL Shock Hugoniot Data, Marsh 1980: Us = 2.39 + 2.05 up km/s);
+  # q makes e(rho0, 1e5 Pa) = E0/rho0 = 7.0e9/1630 J/kg, the chemical energy the burn hands to the products
+  tnt: {eos: stiffened_gas, gamma: 3.0, p_inf: 3.1035743e9, q: 1.4383979e6}
+  products: {eos: jwl, preset: tnt}
+  air: {eos: ideal_gas, gamma: 1.4, cv: 717.5}
+initial:
+  - {material: copper, rho: 8930.0, p: 1.0e5}
+  - {material: tnt, rho: 1630.0, p: 1.0e5, region: {annulus: {center: [0.0], inner: 0.01, outer: 0.02}}}
+  - {material: air, rho: 1.2, p: 1.0e5, region: {annulus: {center: [0.0], inner: 0.02, outer: 0.03}}}
+inclusions:
+  - {material: graphite, volume_fraction: 0.17178, per_cell: 4, rho: 2266.0, region: {sphere: {center: [0.0], radius: 0.01}}}
+phase_diagrams:
+  - {type: graphite_diamond, from: graphite, to: diamond, boundary: berman_simon, overpressure: 2.4e10}
+sources:
+  - {type: programmed_burn, material: tnt, products: products, plane: {point: [0.02], normal: [1.0]}}
+boundaries: {x: [reflective, transmissive]}
+closure: {rule: pressure_relaxation}
+numerics: {artificial_viscosity: {a: 0.9, b: 0.5}}
+run: {t_end: 5.0e-6, cfl: 0.4}
+output:
+  fields: [rho, u, p, alpha, Y, mass]
+  times: [0.25e-6, 0.5e-6, 0.75e-6, 1.0e-6, 1.25e-6, 1.5e-6, 1.75e-6, 2.0e-6, 2.25e-6, 2.5e-6, 2.75e-6, 3.0e-6, 3.25e-6, 3.5e-6, 3.75e-6, 4.0e-6, 4.25e-6, 4.5e-6, 4.75e-6]
+  probes:
+    - {name: axis, point: [0.0]}
+    - {name: mid-radius, point: [0.005]}
