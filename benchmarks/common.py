@@ -26,7 +26,9 @@ DOCS = ROOT / "docs" / "benchmarks"
 REPORTS = (
     ("throughput", "Throughput",
      "cell-updates per second in 1D/2D/3D at 1 and 2 threads, against a STREAM-triad roofline; per-stage profile"),
-    ("work_precision", "Work-precision", "Sod: L1(rho) error against the exact solution versus wall time, N = 100 ... 3200"),
+    ("work_precision", "Work-precision",
+     "L1(rho) against the exact solution versus wall time, shockmix order 1/2 beside pyro2 and PyClaw (where "
+     "installed): Sod N = 100 ... 3200, Sedov 2D N = 50 ... 200"),
     ("startup", "Start-up", "time to first step and total wall of `shockmix run sod`, cold and warm numba cache"),
 )
 
@@ -286,6 +288,16 @@ def write_index(out: Path) -> Path:
         "python -m benchmarks                   # all reports, about 5-10 minutes on 2 cores",
         "python -m benchmarks --quick           # smoke run of every benchmark, about a minute",
         *(f"python -m benchmarks.{name:<18s}# {title.lower()} only" for name, title, _ in REPORTS),
+        "```",
+        "",
+        "The work-precision report compares shockmix with two peers when they are installed (the `bench` extra;",
+        "without them it measures shockmix alone and names the missing peers). PyClaw (`clawpack`) is built from",
+        "source and needs a Fortran compiler:",
+        "",
+        "```bash",
+        "sudo apt-get install -y gfortran            # Debian/Ubuntu; clawpack builds with meson-python + gfortran",
+        "pip install -e \".[bench]\"                   # pyro-hydro, clawpack (about a minute to build), matplotlib",
+        "python -m benchmarks.work_precision          # about 10 minutes on 2 cores, most of it pyro2",
         "```",
         "",
         "Other scripts in `benchmarks/` (e.g. `python -m benchmarks.verification`, the accuracy report in",
