@@ -285,7 +285,7 @@ def write_index(out: Path) -> Path:
         "Rerun from the repository root with the project installed (`pip install -e \".[plot]\"`):",
         "",
         "```bash",
-        "python -m benchmarks                   # all reports, about 5-10 minutes on 2 cores",
+        "python -m benchmarks                   # all reports: 5-10 minutes on 2 cores, 15-20 with the peers below",
         "python -m benchmarks --quick           # smoke run of every benchmark, about a minute",
         *(f"python -m benchmarks.{name:<18s}# {title.lower()} only" for name, title, _ in REPORTS),
         "```",

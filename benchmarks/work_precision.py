@@ -34,6 +34,9 @@ SEDOV_SIZES = {False: (50, 100, 200), True: (50, 100)}
 REPEATS = {False: 3, True: 1}
 #: a run longer than this [s] is not repeated (pyro2 takes minutes on the largest grids)
 REPEAT_BELOW = 10.0
+#: short runs are repeated up to MOST_REPEATS x the repeats while their total stays below
+#: SHORT [s]: a load spike on a shared machine skews a millisecond run most
+MOST_REPEATS, SHORT = 3, 1.0
 SOD_GOALS = (3e-3, 1e-3)
 SEDOV_GOALS = (0.6, 0.5)
 #: extrapolate a time-to-goal at most this factor in L1 beyond the measured range
@@ -121,7 +124,8 @@ def series(codes, problem, sizes, reference, cell_area, repeats, method, log):
         for label, run in list(runs.items()):
             walls, result = [], None
             try:
-                while len(walls) < repeats and (not walls or walls[-1] < REPEAT_BELOW):
+                while (len(walls) < repeats and (not walls or walls[-1] < REPEAT_BELOW)
+                       or len(walls) < MOST_REPEATS * repeats and sum(walls) < SHORT):
                     result = run(problem, n)
                     walls.append(result.wall)
             except NumericalFailure as err:
@@ -268,8 +272,9 @@ def main(argv=None) -> str:
         "",
         f"Time: the stepping loop only (shockmix `while sim.proceed: sim.step()`, pyro2 `while not sim.finished(): "
         f"single_step()`, PyClaw `solver.evolve_to_time`), set-up excluded, after a warm-up run of each code on the "
-        f"smallest grid (numba compilation excluded); codes side by side at each N; median of {repeats} repeats per point, a "
-        f"single run where one exceeds {REPEAT_BELOW:g} s. Error: L1(rho) = sum |rho - rho_ref| dV against cell "
+        f"smallest grid (numba compilation excluded); codes side by side at each N; median of {repeats} repeats per point (up to "
+        f"{MOST_REPEATS * repeats} while they take less than {SHORT:g} s together; a single run where one exceeds "
+        f"{REPEAT_BELOW:g} s; the spread column gives min-max). Error: L1(rho) = sum |rho - rho_ref| dV against cell "
         f"averages of the exact solution. The time to reach an L1 goal is interpolated log-log between the bracketing "
         f"runs (extrapolated from the 3 nearest runs where marked). Whole benchmark: {elapsed / 60:.1f} min.",
         "",
