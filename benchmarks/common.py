@@ -297,7 +297,7 @@ def write_index(out: Path) -> Path:
         "```bash",
         "sudo apt-get install -y gfortran            # Debian/Ubuntu; clawpack builds with meson-python + gfortran",
         "pip install -e \".[bench]\"                   # pyro-hydro, clawpack (about a minute to build), matplotlib",
-        "python -m benchmarks.work_precision          # about 10 minutes on 2 cores, most of it pyro2",
+        "python -m benchmarks.work_precision         # about 11 minutes on 2 shared cores, most of it pyro2",
         "```",
         "",
         "Other scripts in `benchmarks/` (e.g. `python -m benchmarks.verification`, the accuracy report in",
