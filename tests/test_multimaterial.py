@@ -264,6 +264,40 @@ def test_closure_rule_conserves_energy_and_equilibrates(rule):
         assert t_mismatch <= 1e-10
 
 
+def test_small_inadmissible_constituent_restarts_from_the_cell_state():
+    """A 2e-10 share of JWL products at near-vacuum density (c^2 < 0 there) in a copper cell,
+    as numerical diffusion leaves it behind an expanding detonation: the averaging stage
+    starts that constituent from the cell's mean state and finds the equilibrium (without the
+    restart: mismatch 6e-2 here, and in tension no admissible state at all)."""
+    scene = {
+        "grid": {"cells": [4], "lower": [0.0], "upper": [1.0]},
+        "materials": {"copper": {"eos": "mie_gruneisen", "preset": "copper"}, "products": {"eos": "jwl", "preset": "tnt"}},
+        "initial": [{"constituents": [{"material": "copper", "alpha": 0.5, "rho": 8930.0}, {"material": "products", "alpha": 0.5, "rho": 1630.0}], "p": 1e9}],
+        "boundaries": {"x": ["periodic", "periodic"]},
+        "run": {"t_end": 1.0},
+    }
+    sim = shockmix.Simulation(shockmix.load_scene(scene))
+    s, mix, inner = sim.state, sim.mixture, sim.grid.interior
+    X = s.X[inner[0], 0, 0, :]
+    y = 2e-10
+    X[:, :2] = [1.0 - y, y]  # copper compressed to 9000 kg/m^3, products at 0.0026 kg/m^3 and e = -257 J/kg
+    X[:, 2:4] = [(1.0 - y) / 9000.0, y / 0.0026]
+    X[:, 4:6] = [(1.0 - y) * 1e4, y * -257.0]
+    s.rho[inner[0], 0, 0] = 1.0 / X[:, 2:4].sum(axis=1)
+    s.e[inner[0], 0, 0] = X[:, 4:6].sum(axis=1)
+    assert mix.kernels.sound_speed2(1, 0.0026, -257.0, mix.prms) < 0.0
+    mix.reset_stats()
+    n_bad = mix.average(sim, s)
+    stats = mix.step_stats
+    p_copper = float(mix.kernels.pressure(0, 9000.0, 1e4, mix.prms))
+    print(f"\ncopper with a 2e-10 trace of expanded products: p {s.p[inner].ravel()[0]:.6g} Pa (copper alone {p_copper:.6g}), mismatch {stats.mismatch:.1e}, unconverged {stats.unconverged}")
+    assert n_bad == 0 and stats.failed == 0 and stats.unconverged == 0 and stats.mismatch <= MISMATCH
+    # the trace's relaxation from the cell's state takes ~0.06 % of the volume: copper's pressure
+    # drops by 7.7 % (a known cost of the restart, reported in docs/numerics.md)
+    np.testing.assert_allclose(s.p[inner], p_copper, rtol=0.1)
+    assert np.all(np.isfinite(s.c[inner]))
+
+
 def test_pressure_relaxation_work_sums_to_zero():
     """e_m - e_m0 = -p (v_m - v_m0) with sum Y v = sum Y v0 = v: the p dV work sums to zero, so
     the predictor energies (which sum to e) stay summed to e."""

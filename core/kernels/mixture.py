@@ -28,7 +28,10 @@ of the cells they came from, so admissible wherever the admissible set is convex
 (v, e), as for stiffened gases) and take no part in the equilibrium; the active constituents
 share the rest of the cell's volume and energy. A cell whose largest fraction is at least
 ``1 - Y_TRACE`` is *pure* and is updated by that material's EOS alone, at the cell's
-(rho, e).
+(rho, e). An active constituent below ``Y_SMALL`` whose transported state is inadmissible
+starts the equilibrium solve from the cell's mean state; a mixed cell whose solve finds no
+admissible equilibrium is solved once more with the constituents below ``Y_FALLBACK`` as
+traces.
 """
 
 from __future__ import annotations
@@ -43,6 +46,13 @@ from numba import njit
 MAX_MATERIALS = 6
 #: mass fraction (relative to the cell's sum) at or below which a constituent is a trace
 Y_TRACE = 1e-10
+#: a mixed cell without an admissible equilibrium is solved again with the constituents below
+#: this mass fraction as traces (they keep their transported volume and energy)
+Y_FALLBACK = 1e-4
+#: below this mass fraction an active constituent whose transported state is inadmissible
+#: (numerical diffusion carries a few 1e-10 of expanded detonation products into copper at
+#: near-vacuum density, where the JWL c^2 < 0) starts the equilibrium from the cell's mean state
+Y_SMALL = 1e-6
 
 #: statistics columns of the averaging kernel, per row of cells (reduced by the caller)
 STAT_MIXED, STAT_UNCONVERGED, STAT_FAILED, STAT_MISMATCH, STAT_ENERGY_RES, STAT_VOLUME_RES, STAT_ITERATIONS = range(7)
@@ -206,6 +216,13 @@ def _share_energy(C2, G, prms, n, mat, Y, v0, e0, v, de, work):
         e0[a] -= loss * share / Y[a]
 
 
+@njit(**JIT)
+def _admissible(P, C2, prms, m, v, e):
+    """Finite pressure and c^2 > 0 of material ``m`` at (1/v, e)."""
+    r = 1.0 / v
+    return math.isfinite(P(m, r, e, prms)) and C2(m, r, e, prms) > 0.0
+
+
 # --------------------------------------------------------------------------- pure cells
 @njit(**JIT)
 def pure_cells_state(rho, e, X, nm, P, C2, prms, p, c, cf):
@@ -277,116 +294,130 @@ def average_mixed_cells(rho, e, X, nm, ghosts, P, C2, EN, G, T, prms, solve, set
                 cf[i, j, k] = math.nan
                 nb += 1
                 continue
-            # active constituents, normalised fractions, predictor volumes and energies; the
-            # traces keep their volume and energy, the active ones share the rest
-            n = 0
-            yact = 0.0
-            phi_tr = 0.0
-            q_tr = 0.0
-            for m in range(nm):
-                y = X[i, j, k, m]
-                if y > Y_TRACE * ysum:
-                    mat[n] = m
-                    Y[n] = y
-                    yact += y
-                    phi = X[i, j, k, nm + m]
-                    v0[n] = phi / y if phi > 0.0 else 1.0 / rr
-                    e0[n] = X[i, j, k, 2 * nm + m] / y
-                    n += 1
-                else:
-                    phi_tr += X[i, j, k, nm + m]
-                    q_tr += X[i, j, k, 2 * nm + m]
-            v = (1.0 / rr - phi_tr) / yact
-            ee = (ee - q_tr) / yact
-            if not v > 0.0:
-                v = 1.0 / rr
-            vsum = 0.0
-            for a in range(n):
-                Y[a] /= yact
-                vsum += Y[a] * v0[a]
-            scale = v / vsum
-            esum = 0.0
-            for a in range(n):
-                v0[a] *= scale
-                esum += Y[a] * e0[a]
-            _share_energy(C2, G, prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
-            p_eq, iters, status = solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
-            # raw residuals of the rule, then exact closure of volume and energy
-            vs = 0.0
-            es = 0.0
-            eabs = abs(ee)
-            for a in range(n):
-                vs += Y[a] * v_out[a]
-                es += Y[a] * e_out[a]
-                eabs = max(eabs, abs(e_out[a]))
-            res_v = abs(vs - v) / v
-            res_e = abs(es - ee) / eabs if eabs > 0.0 else 0.0
-            if not (math.isfinite(vs) and math.isfinite(es) and vs > 0.0):
-                status = FAILED
-            if status == FAILED:
+            # the solve runs once more, with the constituents below Y_FALLBACK as traces, when it
+            # finds no admissible equilibrium
+            for attempt in range(2):
+                limit = Y_TRACE if attempt == 0 else Y_FALLBACK
+                ee = e[i, j, k]
+                # active constituents, normalised fractions, predictor volumes and energies; the
+                # traces keep their volume and energy, the active ones share the rest
+                n = 0
+                small = 0
+                yact = 0.0
+                phi_tr = 0.0
+                q_tr = 0.0
+                for m in range(nm):
+                    y = X[i, j, k, m]
+                    if y > limit * ysum:
+                        if y < Y_FALLBACK * ysum:
+                            small += 1
+                        mat[n] = m
+                        Y[n] = y
+                        yact += y
+                        phi = X[i, j, k, nm + m]
+                        v0[n] = phi / y if phi > 0.0 else 1.0 / rr
+                        e0[n] = X[i, j, k, 2 * nm + m] / y
+                        if y < Y_SMALL * ysum and not _admissible(P, C2, prms, m, v0[n], e0[n]):
+                            v0[n] = 1.0 / rr
+                            e0[n] = ee
+                        n += 1
+                    else:
+                        phi_tr += X[i, j, k, nm + m]
+                        q_tr += X[i, j, k, 2 * nm + m]
+                v = (1.0 / rr - phi_tr) / yact
+                ee = (ee - q_tr) / yact
+                if not v > 0.0:
+                    v = 1.0 / rr
+                vsum = 0.0
                 for a in range(n):
-                    v_out[a] = v0[a]
-                    e_out[a] = e0[a]
-                vs = v
+                    Y[a] /= yact
+                    vsum += Y[a] * v0[a]
+                scale = v / vsum
+                esum = 0.0
+                for a in range(n):
+                    v0[a] *= scale
+                    esum += Y[a] * e0[a]
+                _share_energy(C2, G, prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
+                p_eq, iters, status = solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
+                # raw residuals of the rule, then exact closure of volume and energy
+                vs = 0.0
                 es = 0.0
+                eabs = abs(ee)
                 for a in range(n):
+                    vs += Y[a] * v_out[a]
                     es += Y[a] * e_out[a]
-            sv = v / vs
-            shift = ee - es
-            pmax = -math.inf
-            pmin = math.inf
-            psum = 0.0
-            inv_k = 0.0
-            cmax = 0.0
-            kmax = 0.0
-            ok = True
-            for a in range(n):
-                v_out[a] *= sv
-                e_out[a] += shift
-                ra = 1.0 / v_out[a]
-                pa = P(mat[a], ra, e_out[a], prms)
-                c2 = C2(mat[a], ra, e_out[a], prms)
-                alpha = Y[a] * v_out[a] / v
-                psum += alpha * pa
-                pmax = max(pmax, pa)
-                pmin = min(pmin, pa)
-                if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
-                    inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
-                    cmax = max(cmax, c2)
-                    kmax = max(kmax, ra * c2)
+                    eabs = max(eabs, abs(e_out[a]))
+                res_v = abs(vs - v) / v
+                res_e = abs(es - ee) / eabs if eabs > 0.0 else 0.0
+                if not (math.isfinite(vs) and math.isfinite(es) and vs > 0.0):
+                    status = FAILED
+                if status == FAILED:
+                    for a in range(n):
+                        v_out[a] = v0[a]
+                        e_out[a] = e0[a]
+                    vs = v
+                    es = 0.0
+                    for a in range(n):
+                        es += Y[a] * e_out[a]
+                sv = v / vs
+                shift = ee - es
+                pmax = -math.inf
+                pmin = math.inf
+                psum = 0.0
+                inv_k = 0.0
+                cmax = 0.0
+                kmax = 0.0
+                ok = True
+                for a in range(n):
+                    v_out[a] *= sv
+                    e_out[a] += shift
+                    ra = 1.0 / v_out[a]
+                    pa = P(mat[a], ra, e_out[a], prms)
+                    c2 = C2(mat[a], ra, e_out[a], prms)
+                    alpha = Y[a] * v_out[a] / v
+                    psum += alpha * pa
+                    pmax = max(pmax, pa)
+                    pmin = min(pmin, pa)
+                    if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
+                        inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
+                        cmax = max(cmax, c2)
+                        kmax = max(kmax, ra * c2)
+                    else:
+                        ok = False
+                if not ok and attempt == 0 and small > 0:
+                    continue
+                p[i, j, k] = psum
+                if ok:
+                    c[i, j, k] = math.sqrt(v / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
+                    cf[i, j, k] = math.sqrt(cmax)
                 else:
-                    ok = False
-            p[i, j, k] = psum
-            if ok:
-                c[i, j, k] = math.sqrt(v / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
-                cf[i, j, k] = math.sqrt(cmax)
-            else:
-                c[i, j, k] = math.nan
-                cf[i, j, k] = math.nan
-                nb += 1
-            # new phase states (the traces keep theirs)
-            for a in range(n):
-                m = mat[a]
-                y = X[i, j, k, m]
-                X[i, j, k, nm + m] = y * v_out[a]
-                X[i, j, k, 2 * nm + m] = y * e_out[a]
-            if interior:
-                # relative to |p|, with the floor 1e-6 max(rho_a c_a^2): the round-off of a phase
-                # pressure is ~eps rho_a c_a^2, so the floor sits 1e2 below the 1e-8 target
-                scale_p = max(abs(psum), 1e-6 * kmax)
-                mismatch = (pmax - pmin) / scale_p if scale_p > 0.0 else 0.0
-                if not math.isfinite(mismatch):
-                    mismatch = math.inf
-                s = stats[r]
-                s[STAT_MIXED] += 1.0
-                if status == UNCONVERGED:
-                    s[STAT_UNCONVERGED] += 1.0
-                elif status == FAILED:
-                    s[STAT_FAILED] += 1.0
-                s[STAT_MISMATCH] = max(s[STAT_MISMATCH], mismatch)
-                s[STAT_ENERGY_RES] = max(s[STAT_ENERGY_RES], res_e)
-                s[STAT_VOLUME_RES] = max(s[STAT_VOLUME_RES], res_v)
-                s[STAT_ITERATIONS] += iters
+                    c[i, j, k] = math.nan
+                    cf[i, j, k] = math.nan
+                    nb += 1
+                # new phase states (the traces keep theirs)
+                for a in range(n):
+                    m = mat[a]
+                    y = X[i, j, k, m]
+                    X[i, j, k, nm + m] = y * v_out[a]
+                    X[i, j, k, 2 * nm + m] = y * e_out[a]
+                if interior:
+                    # relative to |p|, with the floor 1e-6 max(rho_a c_a^2): the round-off of a phase
+                    # pressure is ~eps rho_a c_a^2, so the floor sits 1e2 below the 1e-8 target
+                    scale_p = max(abs(psum), 1e-6 * kmax)
+                    mismatch = (pmax - pmin) / scale_p if scale_p > 0.0 else 0.0
+                    if not math.isfinite(mismatch):
+                        mismatch = math.inf
+                    s = stats[r]
+                    s[STAT_MIXED] += 1.0
+                    if status == UNCONVERGED:
+                        s[STAT_UNCONVERGED] += 1.0
+                    elif status == FAILED:
+                        s[STAT_FAILED] += 1.0
+                    s[STAT_MISMATCH] = max(s[STAT_MISMATCH], mismatch)
+                    s[STAT_ENERGY_RES] = max(s[STAT_ENERGY_RES], res_e)
+                    s[STAT_VOLUME_RES] = max(s[STAT_VOLUME_RES], res_v)
+                    s[STAT_ITERATIONS] += iters
+                break
         bad[r] = nb
     return bad.sum()
 
@@ -394,7 +425,8 @@ def average_mixed_cells(rho, e, X, nm, ghosts, P, C2, EN, G, T, prms, solve, set
 @njit(**JIT)
 def cell_temperature(rho, e, X, i, j, k, nm, T, prms):
     """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
-    mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell."""
+    mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell, over the phases
+    whose temperature is defined (a material without cv gives nan; nan when none is)."""
     ysum, best, ymax = classify(X, i, j, k, nm)
     if is_pure(ysum, ymax):
         return T(best, rho[i, j, k], e[i, j, k], prms)
@@ -403,9 +435,11 @@ def cell_temperature(rho, e, X, i, j, k, nm, T, prms):
     for m in range(nm):
         y = X[i, j, k, m]
         if y > Y_TRACE * ysum:
-            acc += y * T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
-            yact += y
-    return acc / yact
+            Tm = T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+            if math.isfinite(Tm):
+                acc += y * Tm
+                yact += y
+    return acc / yact if yact > 0.0 else math.nan
 
 
 @njit(**JIT)
