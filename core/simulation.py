@@ -106,6 +106,9 @@ class Simulation:
         self.Wb = np.zeros_like(self.state.W)
         self.Eb = np.zeros(grid.shape, order="F")
         self.dM = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1, grid.shape[2] + 1, 3), order="F")
+        #: order 2: the donor's normal velocity and specific internal energy on every face (Lagrange stage)
+        self.u_face = np.zeros_like(self.dM) if self.limiter is not None else None
+        self.e_face = np.zeros_like(self.dM) if self.limiter is not None else None
         self.row_scratch = np.zeros((grid.shape[1] + 1) * (grid.shape[2] + 1))
         self._totals = np.zeros(2 + grid.ndim)
         self.stages = compose_stages(self)

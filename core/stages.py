@@ -36,7 +36,7 @@ class EulerStage:
         if sim.limiter is None:
             euler_stage(s.rho, s.W, s.E, s.p, s.c, grid.volume, *grid.area, grid.ghosts, dt, sim.viscosity, sim.Wb, sim.Eb)
         else:
-            euler_stage2(s.rho, s.W, s.E, s.p, s.c, grid.volume, *grid.area, grid.ghosts, dt, sim.viscosity, sim.limiter, sim.Wb, sim.Eb)
+            euler_stage2(s.rho, s.W, s.E, s.p, s.c, s.c if s.cf is None else s.cf, grid.volume, *grid.area, grid.ghosts, dt, sim.viscosity, sim.limiter, sim.Wb, sim.Eb)
         fill_state_ghosts(sim, s.rho, sim.Wb, sim.Eb)
 
 
@@ -50,7 +50,7 @@ class LagrangeStage:
             lagrange_stage(sim.state.rho, sim.Wb, *grid.area, grid.ghosts, dt, sim.dM)
         else:
             s = sim.state
-            lagrange_stage2(s.rho, s.W, s.p, s.c, *grid.area, grid.ghosts, dt, sim.limiter, sim.viscosity, sim.dM)
+            lagrange_stage2(s.rho, s.W, s.e, s.p, s.c, s.c if s.cf is None else s.cf, *grid.area, grid.ghosts, dt, sim.limiter, sim.mixture is None, sim.dM, sim.u_face, sim.e_face)
 
 
 class FinalStage:
@@ -63,7 +63,7 @@ class FinalStage:
             frac = final_stage(s.rho, sim.Wb, sim.Eb, sim.dM, grid.volume, grid.ghosts, new.rho, new.W, new.E, sim.row_scratch)
         else:
             frac = final_stage2(
-                s.rho, sim.Wb, sim.Eb, s.W, s.E, sim.dM, grid.volume, grid.ghosts, sim.limiter, new.rho, new.W, new.E, sim.row_scratch
+                s.rho, sim.Wb, sim.Eb, s.W, sim.dM, sim.u_face, sim.e_face, grid.volume, grid.ghosts, sim.limiter, new.rho, new.W, new.E, sim.row_scratch
             )
         if not frac <= MAX_OUTFLOW_FRACTION:
             raise StepRejected(f"a cell would lose {frac:.3g} of its mass in one step (limit {MAX_OUTFLOW_FRACTION})")

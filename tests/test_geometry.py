@@ -223,7 +223,7 @@ def shock_radius_from_peak(r, rho, ambient=1.0):
     "overrides",
     [
         [],
-        # order 2 needs the viscosity here, and 4 deposit cells (with 2 it fails at t = 0.006 s: negative e)
+        # order 2 with the viscosity and E in 4 cells (docs/numerics.md; it also runs without them)
         ["grid.cells=[200]", "numerics.order=2", "numerics.artificial_viscosity={a: 0.9, b: 0.5}", "initial.1.region.box.upper=[0.024]", "initial.1.p=221.04853207207688"],
     ],
     ids=["order-1-n400", "order-2-av-n200"],

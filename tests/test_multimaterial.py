@@ -63,18 +63,17 @@ def test_water_air_shock_tube(rule):
 
 @pytest.mark.slow
 def test_water_air_shock_tube_second_order():
-    """Order 2 sharpens the interface (about 27 mixed cells instead of 85); its separate
-    reconstruction of rho, E and the constituents is not pressure-consistent at the
-    interface: the classic Abgrall oscillation, measured at 4.7 % of p* (the first-order
-    method: 0.09 %). Bounded here at 6 % to catch regressions; not the 1 % of order 1. Its
-    star plateau sits 1.3 % low (start-up waves from the interface): bounded at 2 %."""
+    """Order 2 sharpens the interface (about 20 mixed cells instead of 85). Measured: p*
+    +0.05 %, shock +0.0010 m, interface oscillation 0.62 % of p* (the first-order method:
+    0.09 %; order 2 with the reconstructed upwind state as donor and E reconstructed on its
+    own: 4.7 %, p* 1.3 % low). Bounded here at 1.5 %, and p* at 1 % as at order 1."""
     scene = shockmix.load_scene("water-air-shock-tube", ["numerics.order=2"])
     result = shockmix.run(scene)
     ex, p_star, x_num, x_shock, osc, n_iface = shock_tube_figures(result)
     print(f"\nwater-air N=1000 order 2: p* {p_star / ex.p_star - 1:+.2%}, shock {x_num - x_shock:+.4f} m, interface oscillation {osc:.2%} over {n_iface} mixed cells")
-    assert abs(p_star / ex.p_star - 1.0) <= 0.02
+    assert abs(p_star / ex.p_star - 1.0) <= 0.01
     assert abs(x_num - x_shock) <= 0.01
-    assert osc <= 0.06
+    assert osc <= 0.015
     assert result.diagnostics["closure"]["mismatch"].max() <= MISMATCH
 
 

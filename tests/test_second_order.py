@@ -48,7 +48,7 @@ def test_sod_second_order_error_and_monotonicity():
     err = riemann_l1(result, scene)
     rho = result.fields["rho"]
     print(f"Sod order 2, N=400: L1(rho) = {err:.4e}; rho in [{rho.min():.6f}, {rho.max():.6f}]")
-    assert err <= 1.75e-3  # measured 1.68e-3 (MC); the 1.0e-3 target of the performance issue is not met
+    assert err <= 1.0e-3  # measured 8.50e-4 (MC; N = 200: 1.75e-3, N = 800: 3.84e-4); first order: 5.42e-3
     assert rho.max() <= 1.0 * 1.01 and rho.min() >= 0.125 * 0.99
 
 

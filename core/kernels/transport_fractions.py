@@ -6,7 +6,8 @@ transports the velocity:
     rho^{n+1} V X^{n+1} = rho V X - sum_f X_donor dM_f
 
 with the donor cell's value (order 1) or its limited linear reconstruction at the face
-(order 2, the same reconstruction as :func:`.muscl.final_stage2`). The mass fractions need
+(order 2, with the scene's limiter, as :func:`.muscl.lagrange_stage2` reconstructs the
+mixture's rho and e in multi-material scenes). The mass fractions need
 no Euler-stage value (Xbar = X). The new mass ``rho V - sum_f dM_f`` is summed in the same
 order as the final stage, so each constituent's mass ``sum rho Y_m V`` telescopes exactly
 like the total mass.
