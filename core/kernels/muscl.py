@@ -106,7 +106,7 @@ def star_density(rK, x):
     """Density behind an acoustic wave of strength ``x`` from ``rK``: the constant-c isentrope
     ``rK exp(x)`` to second order in ``x``, as ``1 + x + x^2/2`` in compression and
     ``1 / (1 - x + x^2/2)`` in expansion: positive for any strength, no exponential growth in
-    strong collisions, and no ``exp`` call (a third of the stage's time)."""
+    strong collisions, and no ``exp`` call (measured at about 1/6 of the Lagrange stage's time)."""
     if x >= 0.0:
         return rK * (1.0 + x * (1.0 + 0.5 * x))
     return rK / (1.0 - x * (1.0 - 0.5 * x))
