@@ -102,7 +102,8 @@ def _plot_snapshots(path, output=None) -> Path:
                 im = ax.imshow(data.T, origin="lower", extent=[grid[0][0], grid[0][-1], grid[1][0], grid[1][-1]])
                 fig.colorbar(im, ax=ax)
             ax.set_title(name)
-        axes[0][0].legend(fontsize="small")
+        if len(grid) == 1:
+            axes[0][0].legend(fontsize="small")
         fig.tight_layout()
         out = Path(output) if output else path.with_suffix(".png")
         fig.savefig(out, dpi=110)
