@@ -33,18 +33,20 @@ SINGLE = 2
 
 #: run in a subprocess: median ms/step of a scene after 20 warm-up steps
 TIMER = """
-import json, statistics, sys, time
+import contextlib, json, statistics, sys, time
 import shockmix
 name, overrides, steps, repeats = json.loads(sys.argv[1])
 sim = shockmix.Simulation(shockmix.load_scene(name, overrides))
-for _ in range(20):
-    sim.step()
-times = []
-for _ in range(repeats):
-    t0 = time.perf_counter()
-    for _ in range(steps):
+# a loop of steps as Simulation.run and the driver step it (a baseline may predate threads())
+with sim.threads() if hasattr(sim, "threads") else contextlib.nullcontext():
+    for _ in range(20):
         sim.step()
-    times.append((time.perf_counter() - t0) / steps * 1e3)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            sim.step()
+        times.append((time.perf_counter() - t0) / steps * 1e3)
 print(json.dumps({"ms_per_step": statistics.median(times), "all": times, "stages": [s.name for s in sim.stages]}))
 """
 
@@ -62,8 +64,9 @@ def stage_profile(name, overrides, steps) -> dict:
     import shockmix
 
     sim = shockmix.Simulation(shockmix.load_scene(name, overrides))
-    for _ in range(20):
-        sim.step()
+    with sim.threads():
+        for _ in range(20):
+            sim.step()
     spent = {stage.name: 0.0 for stage in sim.stages}
     for stage in sim.stages:
         run = stage.run
@@ -74,8 +77,9 @@ def stage_profile(name, overrides, steps) -> dict:
             spent[key] += time.perf_counter() - t0
 
         stage.run = timed
-    for _ in range(steps):
-        sim.step()
+    with sim.threads():
+        for _ in range(steps):
+            sim.step()
     return {key: value / steps * 1e3 for key, value in spent.items()}
 
 

@@ -20,11 +20,12 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
         if not resume:
             run_file.write_snapshot(sim)
         times = set(sim.scene.output.times)
-        while sim.proceed:
-            sim.step()
-            if sim.t in times:
-                run_file.write_snapshot(sim)
-                last_written = sim.n
+        with sim.threads():
+            while sim.proceed:
+                sim.step()
+                if sim.t in times:
+                    run_file.write_snapshot(sim)
+                    last_written = sim.n
     finally:
         if last_written != sim.n:
             run_file.write_snapshot(sim)

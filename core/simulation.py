@@ -6,6 +6,7 @@ Use it as ``while sim.proceed: sim.step()`` or ``sim.run()``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 
@@ -135,6 +136,8 @@ class Simulation:
         self._totals = np.zeros(2 + grid.ndim)
         self.stages = compose_stages(self)
         self.serial = math.prod(grid.cells) < SERIAL_CELLS
+        #: source stages that raise the signal speed before each CFL estimate
+        self._speed_limiters = [stage for stage in self.stages if hasattr(stage, "limit_signal_speed")]
         #: padded (i, j, k) of the cell holding each ``output.probes`` point
         self.probe_cells = np.array(
             [[min(int((x - lo) / h), n - 1) + g for x, lo, h, n, g in zip(pr.point, grid.lower, grid.spacing, grid.cells, grid.ghosts)] + [0] * (3 - grid.ndim)
@@ -337,24 +340,33 @@ class Simulation:
 
     def stable_dt(self) -> float:
         s = self.state
-        for stage in self.stages:
-            if hasattr(stage, "limit_signal_speed"):
-                stage.limit_signal_speed(self, s)
+        for stage in self._speed_limiters:
+            stage.limit_signal_speed(self, s)
         # multi-material scenes: the largest phase speed (frozen), an upper bound of Wood's
         rate = max_signal_rate(s.W, s.c if s.cf is None else s.cf, self.inv_dx, self.grid.ghosts, self.row_scratch)
         return self.scene.run.cfl / rate if rate > 0.0 else math.inf
 
     def step(self) -> float:
         """Advance one accepted step; returns its dt [s]. Grids below :data:`SERIAL_CELLS`
-        cells run on one thread."""
-        if not self.serial:
+        cells run on one thread (a loop of steps is cheaper inside :meth:`threads`)."""
+        if not self.serial or numba.get_num_threads() == 1:
             return self._step()
-        threads = numba.get_num_threads()
+        with self.threads():
+            return self._step()
+
+    @contextlib.contextmanager
+    def threads(self):
+        """Context in which this simulation's kernels use the threads it should: one on grids
+        below :data:`SERIAL_CELLS` cells, numba's setting otherwise (restored on exit)."""
+        if not self.serial:
+            yield
+            return
+        outer = numba.get_num_threads()
         numba.set_num_threads(1)
         try:
-            return self._step()
+            yield
         finally:
-            numba.set_num_threads(threads)
+            numba.set_num_threads(outer)
 
     def _step(self) -> float:
         stop = self.next_stop()
@@ -426,10 +438,11 @@ class Simulation:
 
     def run(self, observer=None) -> Result:
         """Step to ``t_end`` (or ``max_steps``); ``observer(sim)`` is called after each step."""
-        while self.proceed:
-            self.step()
-            if observer is not None:
-                observer(self)
+        with self.threads():
+            while self.proceed:
+                self.step()
+                if observer is not None:
+                    observer(self)
         return self.result()
 
     # ----------------------------------------------------------------- output
