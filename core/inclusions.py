@@ -127,6 +127,8 @@ class Inclusions:
         self.rho_c = np.zeros(shape, order="F")
         self.Ec = np.zeros(shape, order="F")
         self.Xc = np.zeros((*shape, 3 * mixture.nm), order="F")
+        #: the mixture fields before the latest equilibrium solve (see :meth:`hold`)
+        self.X0 = np.zeros((*shape, 3 * mixture.nm), order="F")
         self.particles: Particles | None = None
         self.trial: Particles | None = None
         self.left = 0
@@ -233,11 +235,15 @@ class Inclusions:
         K.deposit_slots(s.rho, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds, sim.grid.volume)
         self.mixture.fill_ghosts(sim, s.X)
 
+    def hold(self, s) -> None:
+        """Keep the mixture fields of ``s`` before an equilibrium solve, for :meth:`scatter`."""
+        self.X0[...] = s.X
+
     def scatter(self, sim, s, P: Particles | None = None) -> None:
-        """Particles take the equilibrium phase states of their cells in ``s``."""
+        """Particles take the change of their cells' phase states since :meth:`hold`."""
         P = self.particles if P is None else P
         lower, inv_dx, ghosts = self._geometry(sim)
-        K.scatter_states(s.X, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
+        K.scatter_states(s.X, self.X0, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
 
     def share_work(self, sim) -> None:
         """Start of a step attempt: the trial particles from the accepted ones, the Euler stage's
@@ -278,6 +284,7 @@ class Inclusions:
         self.converted, self.failed_conversions = converted, failed
         if converted > 0.0:
             self.deposit(sim, new, P)
+            self.hold(new)
             n_bad = mixture.average(sim, new)
             self.scatter(sim, new, P)
             return int(n_bad)

@@ -223,7 +223,10 @@ class Simulation:
             n_bad = self.eos.update_state(s.rho, s.e, s.p, s.c)
         else:
             self.mixture.fill_ghosts(self, s.X)
-            n_bad = self.mixture.eos_update(s) + self.mixture.average(self, s)
+            n_bad = self.mixture.eos_update(s)
+            if self.inclusions is not None:
+                self.inclusions.hold(s)
+            n_bad += self.mixture.average(self, s)
             if self.inclusions is not None:
                 self.inclusions.scatter(self, s)
         if n_bad:

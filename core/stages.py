@@ -131,6 +131,8 @@ class AveragingStage:
         self.summary = f"pressure equilibrium of the mixed cells by the closure rule {sim.mixture.rule.name!r}; Wood's mixture sound speed"
 
     def run(self, sim, dt):
+        if sim.inclusions is not None:
+            sim.inclusions.hold(sim.candidate)
         n_bad = sim.mixture.average(sim, sim.candidate)
         if n_bad:
             raise StepRejected(f"{n_bad} mixed cell(s) have no admissible equilibrium state")

@@ -289,10 +289,12 @@ def deposit_totals(pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, 
 
 
 @njit(**NJIT)
-def scatter_states(X, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds):
-    """Each particle phase takes the equilibrium state of its slot in its cells, averaged with
-    its cloud-in-cell weights (Bakhvalov homogenization: inclusions of one material share the
-    state of their cell): v = phi/Y, e = q/Y over the cells where the slot holds mass."""
+def scatter_states(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds):
+    """Each particle phase takes the change of its slot's state in its cells from ``X0`` (the
+    deposit) to ``X`` (the equilibrium), averaged with its cloud-in-cell weights over the cells
+    where the slot holds mass: dv = d(phi)/Y, de = d(q)/Y (Brackbill's FLIP update: the
+    increments, not the states, are interpolated, so a particle's own volume and energy are
+    not smoothed across cells; Bakhvalov's homogenization is the cell's equilibrium)."""
     nm = X.shape[3] // 3
     shape = (X.shape[0], X.shape[1], X.shape[2])
     idx = np.empty((8, 3), dtype=np.int64)
@@ -306,19 +308,18 @@ def scatter_states(X, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, g
                 continue
             m = _slot(mat, prod, p, a)
             wsum = 0.0
-            vs = 0.0
-            es = 0.0
+            dv = 0.0
+            de = 0.0
             for c in range(nc):
                 i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
                 y = X[i, j, k, m]
-                phi = X[i, j, k, nm + m]
-                if y > 0.0 and phi > 0.0:
+                if y > 0.0 and X[i, j, k, nm + m] > 0.0:
                     wsum += wts[c]
-                    vs += wts[c] * phi / y
-                    es += wts[c] * X[i, j, k, 2 * nm + m] / y
-            if wsum > 0.0:
-                v[p, a] = vs / wsum
-                en[p, a] = es / wsum
+                    dv += wts[c] * (X[i, j, k, nm + m] - X0[i, j, k, nm + m]) / y
+                    de += wts[c] * (X[i, j, k, 2 * nm + m] - X0[i, j, k, 2 * nm + m]) / y
+            if wsum > 0.0 and v[p, a] + dv / wsum > 0.0:
+                v[p, a] += dv / wsum
+                en[p, a] += de / wsum
 
 
 @njit(**NJIT)

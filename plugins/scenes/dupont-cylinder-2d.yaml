@@ -1,4 +1,4 @@
-description: "The dupont-cylinder scene in 2D axisymmetric (r, z) geometry, 60 x 120 cells of 0.5 mm, 60 mm long, detonated at the end z = 0: the detonation runs along the TNT tube and drives an oblique converging shock into the copper core holding graphite inclusions (5 % by mass); 7 us (the copper near the initiated end goes into tension by 7.2 us, where the mixture model has no equilibrium: docs/dupont.md). Probes on the axis and at mid-radius 30 mm from the initiated end. See docs/dupont.md."
+description: "The dupont-cylinder scene in 2D axisymmetric (r, z) geometry, 60 x 120 cells of 0.5 mm, 60 mm long, detonated at the end z = 0: the detonation runs along the TNT tube and drives an oblique converging shock into the copper core holding graphite inclusions (5 % by mass); 6.2 us (near the initiated end the copper goes into tension by 6.6 us, where the mixture model has no equilibrium: docs/dupont.md). Probes on the axis and at mid-radius 30 mm from the initiated end. See docs/dupont.md."
 grid: {geometry: axisymmetric, cells: [60, 120], lower: [0.0, 0.0], upper: [0.03, 0.06]}
 materials:
   copper: {eos: mie_gruneisen, preset: copper}
@@ -23,7 +23,7 @@ sources:
 boundaries: {x: [reflective, transmissive], y: [reflective, reflective]}
 closure: {rule: pressure_relaxation}
 numerics: {artificial_viscosity: {a: 0.9, b: 0.5}}
-run: {t_end: 7.0e-6, cfl: 0.4}
+run: {t_end: 6.2e-6, cfl: 0.4}
 output:
   fields: [rho, u, v, p, alpha, Y, mass]
   times: [2.0e-6, 4.0e-6, 5.0e-6, 6.0e-6]
