@@ -39,6 +39,7 @@ import numpy as np
 from .errors import SceneError
 from .kernels import particles as K
 from .kernels.boundary import fill_ghosts
+from .mixture import carrier_materials
 
 #: particle arrays written to checkpoints (prefix ``inclusions_``)
 PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "alive")
@@ -68,24 +69,6 @@ class Particles:
     def count(self) -> int:
         """Particles still in the domain."""
         return int(self.alive.sum())
-
-
-def carrier_materials(scene) -> set[str]:
-    """The carrier: materials painted by the initial entries and those the sources create."""
-    names = set()
-    for entry in scene.initial:
-        names.update([entry.material] if entry.material else [c.material for c in entry.constituents])
-    for cfg in getattr(scene, "sources", ()):
-        names.update(cfg.added_materials())
-    return names
-
-
-def inclusion_materials(scene) -> list[str]:
-    """Materials of the inclusions and of the products of the scene's phase diagrams."""
-    names = [cfg.material for cfg in getattr(scene, "inclusions", ())]
-    for cfg in getattr(scene, "phase_diagrams", ()):
-        names += [cfg.from_, cfg.to]
-    return names
 
 
 def cell_offsets(n: int, ndim: int) -> np.ndarray:
@@ -131,7 +114,8 @@ class Inclusions:
         self.X0 = np.zeros((*shape, 3 * mixture.nm), order="F")
         self.particles: Particles | None = None
         self.trial: Particles | None = None
-        self.left = 0
+        #: the latest step's converted mass [kg] and particles whose conversion found no
+        #: admissible product state (they stay unconverted)
         self.converted = 0.0
         self.failed_conversions = 0
 
@@ -264,7 +248,7 @@ class Inclusions:
         """Particles advanced; the candidate cells become carrier + inclusions."""
         new, P, grid = sim.candidate, self.trial, sim.grid
         lower, inv_dx, ghosts = self._geometry(sim)
-        self.left = K.move_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.acc)
+        K.move_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.acc)
         K.homogenize(new.rho, new.W, new.E, new.X, self.carrier, ghosts, grid.volume, self.acc)
         self.deposit(sim, new, P)
 

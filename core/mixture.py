@@ -37,7 +37,6 @@ from typing import Callable
 import numpy as np
 
 from .errors import SceneError
-from .inclusions import carrier_materials, inclusion_materials
 from .kernels import mixture as K
 from .kernels.boundary import fill_ghosts
 from .kernels.transport_fractions import constituent_masses
@@ -84,6 +83,24 @@ class ClosureStats:
 
 
 STAT_KEYS = ("mixed_cells", "unconverged", "failed", "mismatch", "energy_residual", "volume_residual", "iterations")
+
+
+def carrier_materials(scene) -> set[str]:
+    """The carrier: materials painted by the initial entries and those the sources create."""
+    names = set()
+    for entry in scene.initial:
+        names.update([entry.material] if entry.material else [c.material for c in entry.constituents])
+    for cfg in getattr(scene, "sources", ()):
+        names.update(cfg.added_materials())
+    return names
+
+
+def inclusion_materials(scene) -> list[str]:
+    """Materials of the inclusions and of the products of the scene's phase diagrams."""
+    names = [cfg.material for cfg in getattr(scene, "inclusions", ())]
+    for cfg in getattr(scene, "phase_diagrams", ()):
+        names += [cfg.from_, cfg.to]
+    return names
 
 
 def used_materials(scene) -> list[str]:

@@ -151,7 +151,7 @@ def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts,
     Boundaries: periodic sides wrap, reflective sides mirror the position; through a
     transmissive side the particle leaves the domain (``alive`` False). ``acc[..., 0]``
     receives the inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]`` energy
-    per cell. Returns the number of particles that left."""
+    per cell."""
     nd = Wb.shape[3]
     shape = (acc.shape[0], acc.shape[1], acc.shape[2])
     idx = np.empty((8, 3), dtype=np.int64)
@@ -159,7 +159,6 @@ def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts,
     mom = np.empty(3)
     vel = np.empty(3)
     acc[...] = 0.0
-    left = 0
     for p in range(mass.size):
         if not alive[p]:
             continue
@@ -196,7 +195,6 @@ def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts,
             pos[p, d] = x
         if out:
             alive[p] = False
-            left += 1
             continue
         nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
         for c in range(nc):
@@ -205,7 +203,6 @@ def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts,
             for d in range(nd):
                 acc[i, j, k, 1 + d] += wts[c] * mass[p] * mom[d]
             acc[i, j, k, 1 + nd] += wts[c] * energy
-    return left
 
 
 @njit(**NJIT)

@@ -174,18 +174,29 @@ def arrival_times(config: ProgrammedBurnConfig, D: float, mesh: list[np.ndarray]
     return config.time + np.broadcast_to(dist, shape) / D
 
 
-class ProgrammedBurnStage:
+class BurnFront:
+    """The detonation front of a ``programmed_burn`` entry: arrival time ``t_arrival`` [s] per
+    cell of the padded grid (flat, Fortran order; ghosts mirror their cells) and the ramp rate
+    D / (width_cells dx) [1/s] of the burn fraction."""
+
     name = "programmed_burn"
 
-    def __init__(self, sim, config: ProgrammedBurnConfig, D: float, omega: float):
+    def __init__(self, sim, config: ProgrammedBurnConfig, D: float):
         grid = sim.grid
-        self.config, self.D, self.omega = config, D, omega
-        self.dx = min(grid.spacing)
-        self.rate = D / (config.width_cells * self.dx)
+        self.config, self.D = config, D
+        self.rate = D / (config.width_cells * min(grid.spacing))
         t_a = np.zeros(grid.shape, order="F")
         t_a[grid.interior] = arrival_times(config, D, grid.mesh(), grid.cells3)
         fill_ghosts(t_a, grid.ghosts, sim.boundary_kinds, -1)  # ghosts burn with the cells they mirror
         self.t_arrival = t_a.reshape(-1, order="F")
+
+
+class ProgrammedBurnStage(BurnFront):
+    """The burn of a single-material explosive: p = F p_JWL."""
+
+    def __init__(self, sim, config: ProgrammedBurnConfig, D: float, omega: float):
+        super().__init__(sim, config, D)
+        self.omega = omega
         self.summary = f"programmed burn of {config.material!r} at D = {D:g} m/s: p = F p_JWL, F ramped over {config.width_cells:g} cells"
         self.unburnt = None
 
@@ -200,14 +211,14 @@ class ProgrammedBurnStage:
         self._apply(state, sim.t)
 
 
-class ProductsBurnStage(ProgrammedBurnStage):
+class ProductsBurnStage(BurnFront):
     """The burn of one constituent of a multi-material scene: mass transfer to the products,
     before the averaging stage equilibrates the cells."""
 
     before = "averaging"
 
     def __init__(self, sim, config: ProgrammedBurnConfig, D: float):
-        super().__init__(sim, config, D, 0.0)
+        super().__init__(sim, config, D)
         self.converting = 0
         m = sim.mixture
         self.src, self.dst = m.index[config.material], m.index[config.products]
