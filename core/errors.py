@@ -35,3 +35,7 @@ class NumericalFailure(ShockmixError):
 
 class StepRejected(Exception):
     """Raised inside a step by a stage whose admissibility check failed; the step is retried."""
+
+
+class PluginError(ShockmixError):
+    """A plugin breaks its contract (e.g. a kernel that is not an importable numba function)."""

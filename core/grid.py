@@ -12,6 +12,7 @@ axis 1 (axisymmetric) the axial coordinate z; metrics are per radian
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -54,20 +55,20 @@ class Grid:
     def spacing(self) -> tuple[float, ...]:
         return self.spacing3[: self.ndim]
 
-    @property
+    @cached_property
     def active(self) -> tuple[bool, bool, bool]:
         return tuple(n > 1 for n in self.cells3)
 
-    @property
+    @cached_property
     def ghosts(self) -> np.ndarray:
         """Ghost layers per axis (int64[3]): ``n_ghost`` on active axes, 0 elsewhere."""
         return np.array([self.n_ghost if a else 0 for a in self.active], dtype=np.int64)
 
-    @property
+    @cached_property
     def shape(self) -> tuple[int, int, int]:
         return tuple(int(n + 2 * g) for n, g in zip(self.cells3, self.ghosts))
 
-    @property
+    @cached_property
     def interior(self) -> tuple[slice, ...]:
         """Slices of the padded 3D array that select the cells of the grid."""
         return tuple(slice(g, g + n) for g, n in zip(self.ghosts, self.cells3))

@@ -40,8 +40,11 @@ from .errors import SceneError
 from .kernels import particles as K
 from .kernels.boundary import fill_ghosts
 from .mixture import carrier_materials
+from .specialise import specialise
 
 #: particle arrays written to checkpoints (prefix ``inclusions_``)
+#: about this many slabs per deposit (see :mod:`.kernels.particles`)
+SLABS = 64
 PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "alive")
 
 
@@ -102,6 +105,12 @@ class Inclusions:
         self.mixture = mixture
         self.carrier = np.array([1 if name in carriers else 0 for name in mixture.names], dtype=np.int64)
         self.diagrams = self._bind_diagrams(sim, mixture, carriers)
+        #: ``d<q>_phase_step``: the phase-transition kernel of diagram q (:mod:`shockmix.specialise`)
+        self.compiled = specialise(
+            [type(eos) for eos in mixture.eos],
+            [(f"d{q}_", K.phase_kernels, {"step": d.transform_step_point, "transform": d.transform_point}) for q, (d, _, _) in enumerate(self.diagrams)],
+            f"phase transitions {[type(d).__name__ for d, _, _ in self.diagrams]}",
+        ) if self.diagrams else None
         self.lower = np.array(list(grid.lower) + [0.0] * (3 - grid.ndim))
         self.upper = np.array(list(grid.upper) + [1.0] * (3 - grid.ndim))
         self.ndim = grid.ndim
@@ -112,8 +121,23 @@ class Inclusions:
         self.Xc = np.zeros((*shape, 3 * mixture.nm), order="F")
         #: the mixture fields before the latest equilibrium solve (see :meth:`hold`)
         self.X0 = np.zeros((*shape, 3 * mixture.nm), order="F")
+        #: cells of the particles that converted in the latest phase-transition stage
+        self.touched = np.zeros(shape, dtype=np.int8, order="F")
         self.particles: Particles | None = None
         self.trial: Particles | None = None
+        # deposits run slab by slab along the last active axis (see :mod:`.kernels.particles`)
+        axis = max(d for d in range(3) if grid.ghosts[d] > 0)
+        width = max(1, shape[axis] // SLABS)
+        g, n = int(grid.ghosts[axis]), grid.cells3[axis]
+        self.slab_axis, self.slab_width = axis, width
+        self.slab_start = np.zeros(-(-shape[axis] // width) + 1, dtype=np.int64)
+        self.slab_edge = np.array([g // width, (g + n - 1) // width], dtype=np.int64)
+        self.order = np.zeros(0, dtype=np.int64)
+        self.scratch = np.zeros((0, 4))
+        self.converted_chunks = np.zeros(0)
+        #: particle phases whose FLIP increment would have made their volume non-positive
+        #: (they kept their state), in the latest averaging
+        self.dropped_increments = 0
         #: the latest step's converted mass [kg] and particles whose conversion found no
         #: admissible product state (they stay unconverted)
         self.converted = 0.0
@@ -213,10 +237,25 @@ class Inclusions:
     def _geometry(self, sim):
         return self.lower, sim.inv_dx, sim.grid.ghosts
 
-    def deposit(self, sim, s, P: Particles) -> None:
-        """Inclusion slots of ``s.X`` from the particles ``P``, ghosts filled."""
+    def sort(self, sim, P: Particles) -> None:
+        """Slabs of the particles ``P`` at their current positions, for the deposits."""
+        if self.order.size != P.mass.size:
+            self.order = np.zeros(P.mass.size, dtype=np.int64)
+            self.scratch = np.zeros((P.mass.size, 4))
+            self.converted_chunks = np.zeros(-(-P.mass.size // K.PARTICLE_CHUNK))
+        K.sort_into_slabs(P.pos, P.alive, self.lower, sim.inv_dx, sim.grid.ghosts, self.slab_axis, self.slab_width, self.slab_start, self.order)
+
+    def deposit(self, sim, s, P: Particles, sorted: bool = False, mask: np.ndarray | None = None) -> None:
+        """Inclusion slots of ``s.X`` from the particles ``P`` (in the cells where ``mask`` is
+        nonzero; all without), ghosts filled (``sorted``: the slabs of :meth:`sort` are those of
+        ``P``'s current positions)."""
+        if not sorted:
+            self.sort(sim, P)
         lower, inv_dx, ghosts = self._geometry(sim)
-        K.deposit_slots(s.rho, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds, sim.grid.volume)
+        K.deposit_slots(
+            s.rho, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds,
+            sim.grid.volume, self.slab_start, self.order, self.slab_edge, self.mixture.everywhere if mask is None else mask,
+        )
         self.mixture.fill_ghosts(sim, s.X)
 
     def hold(self, s) -> None:
@@ -227,7 +266,7 @@ class Inclusions:
         """Particles take the change of their cells' phase states since :meth:`hold`."""
         P = self.particles if P is None else P
         lower, inv_dx, ghosts = self._geometry(sim)
-        K.scatter_states(s.X, self.X0, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
+        self.dropped_increments = K.scatter_states(s.X, self.X0, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
 
     def share_work(self, sim) -> None:
         """Start of a step attempt: the trial particles from the accepted ones, the Euler stage's
@@ -235,9 +274,11 @@ class Inclusions:
         self.trial.copy_from(self.particles)
         s, P, grid = sim.state, self.trial, sim.grid
         lower, inv_dx, ghosts = self._geometry(sim)
+        self.sort(sim, P)
         K.share_work(
             s.rho, sim.Wb, sim.Eb, s.e, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.alive,
             lower, inv_dx, ghosts, sim.boundary_kinds, grid.volume, self.acc, self.rho_c, self.Ec, self.Xc,
+            self.slab_start, self.order, self.slab_edge, self.scratch,
         )
         kinds = sim.boundary_kinds
         fill_ghosts(self.rho_c, ghosts, kinds, -1)
@@ -248,28 +289,33 @@ class Inclusions:
         """Particles advanced; the candidate cells become carrier + inclusions."""
         new, P, grid = sim.candidate, self.trial, sim.grid
         lower, inv_dx, ghosts = self._geometry(sim)
-        K.move_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.acc)
+        K.advance_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.scratch)
+        self.sort(sim, P)
+        K.deposit_moved(P.mass, P.pos, lower, inv_dx, ghosts, sim.boundary_kinds, self.acc, self.slab_start, self.order, self.slab_edge, self.scratch)
         K.homogenize(new.rho, new.W, new.E, new.X, self.carrier, ghosts, grid.volume, self.acc)
-        self.deposit(sim, new, P)
+        self.deposit(sim, new, P, sorted=True)
 
     def transform(self, sim, dt: float) -> int:
         """Phase transitions of the trial particles on the candidate state (the converted mass
         [kg] of the step in :attr:`converted`); the converted cells are equilibrated again.
         Returns the number of inadmissible cells of that equilibrium."""
         new, P, mixture = sim.candidate, self.trial, self.mixture
-        k = mixture.kernels
         converted, failed = 0.0, 0
-        for diagram, src, dst in self.diagrams:
-            c, f = K.phase_step(
-                k.pressure, k.temperature, mixture.prms, diagram.transform_step_point, diagram.transform_point, diagram.params,
-                src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
+        lower, inv_dx, ghosts = self._geometry(sim)
+        self.touched[...] = 0
+        for q, (diagram, src, dst) in enumerate(self.diagrams):
+            f = getattr(self.compiled, f"d{q}_phase_step")(
+                self.converted_chunks.size, mixture.prms, diagram.params, src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
+                lower, inv_dx, ghosts, sim.boundary_kinds, self.converted_chunks, self.touched,
             )
-            converted, failed = converted + c, failed + f
+            converted, failed = converted + float(self.converted_chunks.sum()), failed + int(f)
         self.converted, self.failed_conversions = converted, failed
         if converted > 0.0:
-            self.deposit(sim, new, P)
+            # only the cells of converting particles change: they alone are deposited and
+            # equilibrated again
+            self.deposit(sim, new, P, sorted=True, mask=self.touched)
             self.hold(new)
-            n_bad = mixture.average(sim, new)
+            n_bad = mixture.average(sim, new, mask=self.touched)
             self.scatter(sim, new, P)
             return int(n_bad)
         return 0

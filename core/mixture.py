@@ -6,17 +6,20 @@ Closure rules are plugins (hook ``shockmix_closures``): a :class:`~shockmix.spec
 whose ``config_model`` subclasses :class:`shockmix.schemas.ClosureConfig` (tag field
 ``rule: Literal["<name>"]``) and whose ``build(config)`` returns a :class:`ClosureRule`.
 
-The rule's ``solve`` is a numba function (no ``cache``: it receives functions) with the
-signature::
+The rule's ``make_solve(P, C2, EN, G, T)`` is a module-level Python function that receives
+the material dispatchers (:mod:`shockmix.specialise`): ``P(m, rho, e, prms)`` pressure of
+material slot ``m``, ``C2`` (c^2), ``EN(m, rho, p, prms)`` (energy from pressure), ``G``
+(Grueneisen), ``T`` (temperature), and returns the cell solver, a numba function (defined
+inside ``make_solve``, ``@njit`` without ``cache``: it is compiled and cached as part of the
+kernel generated for the scene) with the signature::
 
-    solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out) -> (p, iterations, status)
+    solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out) -> (p, iterations, status)
 
 for one mixed cell with ``n`` active constituents: ``mat[a]`` material index, ``Y[a]``
 mass fraction (normalised over the active constituents), ``v0[a]``, ``e0[a]`` the
 predictor specific volume and energy of each phase (``sum Y v0 = v``, ``sum Y e0 = e``),
-``v = 1/rho`` and ``e`` the cell's specific volume and internal energy. ``P(m, rho, e, prms)``,
-``C2`` (c^2), ``EN(m, rho, p, prms)`` (energy from pressure), ``G`` (Grueneisen) and ``T``
-(temperature) are the material dispatchers (:func:`shockmix.kernels.mixture.material_kernels`).
+``v = 1/rho`` and ``e`` the cell's specific volume and internal energy, ``prms`` the tuple
+of the materials' parameter arrays (passed on to the dispatchers).
 It writes the equilibrium ``v_out[a]``, ``e_out[a]`` and returns the pressure, its
 iteration count and a status (``CONVERGED`` 0, ``UNCONVERGED`` 1: the best iterate or the
 rule's fallback, ``FAILED`` 2: the predictor is kept). ``settings`` is the rule's
@@ -38,9 +41,10 @@ import numpy as np
 
 from .errors import SceneError
 from .kernels import mixture as K
-from .kernels.boundary import fill_ghosts
+from .kernels.boundary import fill_ghosts, fill_ghosts_components
 from .kernels.transport_fractions import constituent_masses
 from .scene import build_eos
+from .specialise import specialise
 
 #: the closure rule of a multi-material scene without a ``closure`` key
 DEFAULT_RULE = "pressure_relaxation"
@@ -51,7 +55,7 @@ class ClosureRule:
     """What a closure plugin's ``build(config)`` returns (see the module docstring)."""
 
     name: str
-    solve: Callable
+    make_solve: Callable
     settings: np.ndarray
     summary: str = ""
     #: True when the rule needs each material's temperature (cv)
@@ -119,13 +123,10 @@ class Mixture:
 
     def __init__(self, sim, names: list[str]):
         scene, registry = sim.scene, sim.registry
-        if len(names) > K.MAX_MATERIALS:
-            raise SceneError(f"at most {K.MAX_MATERIALS} materials per scene are supported, the initial state paints {len(names)}: {names}", "initial")
         self.names = list(names)
         self.index = {name: m for m, name in enumerate(self.names)}
         self.nm = len(names)
         self.eos = [build_eos(scene.materials[name], registry) for name in names]
-        self.kernels = K.material_kernels(self.eos)
         self.prms = K.material_params(self.eos)
         config = getattr(scene, "closure", None)
         rule_name = config.rule if config is not None else DEFAULT_RULE
@@ -138,7 +139,16 @@ class Mixture:
             for name, eos in zip(self.names, self.eos):
                 if getattr(scene.materials[name], "cv", 0.0) is None:
                     raise SceneError(f"closure rule {rule_name!r} needs the temperature of every material; give cv", f"materials.{name}.cv")
-        self.stats_rows = np.zeros((sim.grid.shape[1] * sim.grid.shape[2], K.N_STATS))
+        self.compiled = specialise(
+            [type(eos) for eos in self.eos], [("", K.mixture_kernels, {"solve": self.rule.make_solve})],
+            f"EOS {[type(eos).__name__ for eos in self.eos]}, closure {rule_name}",
+        )
+        c = self.compiled
+        #: the material dispatchers, callable from Python: ``kernels.pressure(m, rho, e, prms)``
+        self.kernels = K.MaterialKernels(c.P, c.C2, c.EN, c.G, c.T)
+        self.nchunks = K.n_chunks(sim.grid.shape)
+        self.everywhere = np.ones(sim.grid.shape, dtype=np.int8, order="F")
+        self.stats_rows = np.zeros((self.nchunks, K.N_STATS))
         self.step_stats = ClosureStats()
         self._masses = np.zeros(self.nm)
 
@@ -158,22 +168,26 @@ class Mixture:
 
     # ------------------------------------------------------------------ kernels
     def fill_ghosts(self, sim, X) -> None:
-        g, kinds = sim.grid.ghosts, sim.boundary_kinds
-        for c in range(X.shape[3]):
-            fill_ghosts(X[..., c], g, kinds, -1)
+        fill_ghosts_components(X, sim.grid.ghosts, sim.boundary_kinds)
 
     def eos_update(self, s) -> int:
         """p, c, cf of the pure cells of state ``s`` (e must be current); inadmissible count."""
-        k = self.kernels
-        return int(K.pure_cells_state(s.rho, s.e, s.X, self.nm, k.pressure, k.sound_speed2, self.prms, s.p, s.c, s.cf))
+        return int(self.compiled.pure_cells_state(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, s.p, s.c, s.cf))
 
-    def average(self, sim, s) -> int:
-        """The averaging stage on state ``s``; accumulates the statistics; inadmissible count."""
-        k = self.kernels
-        n_bad = K.average_mixed_cells(
-            s.rho, s.e, s.X, self.nm, sim.grid.ghosts, k.pressure, k.sound_speed2, k.energy, k.gruneisen, k.temperature,
-            self.prms, self.rule.solve, self.settings, s.p, s.c, s.cf, self.stats_rows,
+    def average(self, sim, s, mask: np.ndarray | None = None) -> int:
+        """The averaging stage on state ``s`` (on the cells where ``mask`` is nonzero: then the
+        ghosts are filled from the interior afterwards; all cells without); accumulates the
+        statistics; returns the inadmissible count."""
+        every = mask is None
+        mask = self.everywhere if every else mask
+        n_bad = self.compiled.average_mixed_cells(
+            self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, sim.grid.ghosts, self.settings, mask, s.p, s.c, s.cf, self.stats_rows,
         )
+        if not every:
+            self.fill_ghosts(sim, s.X)
+            g, kinds = sim.grid.ghosts, sim.boundary_kinds
+            for a in (s.p, s.c, s.cf):
+                fill_ghosts(a, g, kinds, -1)
         self.step_stats.add(K.reduce_stats(self.stats_rows))
         return int(n_bad)
 
@@ -183,18 +197,18 @@ class Mixture:
 
     def temperature(self, s) -> np.ndarray:
         out = np.zeros_like(s.rho, order="F")
-        K.mixture_temperature(s.rho, s.e, s.X, self.nm, self.kernels.temperature, self.prms, out)
+        self.compiled.mixture_temperature(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, out)
         return out
 
     def temperature_at(self, s, cells: np.ndarray) -> np.ndarray:
         """Temperature [K] of the cells ``cells`` (padded indices, shape (n, 3))."""
         out = np.zeros(len(cells))
-        K.cells_temperature(s.rho, s.e, s.X, cells, self.nm, self.kernels.temperature, self.prms, out)
+        self.compiled.cells_temperature(self.prms, s.rho, s.e, s.X, cells, self.nm, out)
         return out
 
     def phase_pressures(self, s) -> np.ndarray:
         out = np.zeros(s.X.shape[:3] + (self.nm,), order="F")
-        K.phase_pressures(s.rho, s.e, s.X, self.nm, self.kernels.pressure, self.prms, out)
+        self.compiled.phase_pressures(self.prms, s.rho, s.e, s.X, self.nm, out)
         return out
 
     # ------------------------------------------------------------------ initial state

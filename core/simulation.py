@@ -31,6 +31,9 @@ FIELDS_3D = ("rho", "p", "e", "E", "c")
 #: grids with fewer cells step on one thread: waking numba's workers for each of the ~10
 #: parallel kernels of a step costs more than they save there (and stalls on a loaded machine)
 SERIAL_CELLS = 32768
+#: a multi-material cell counts as this many cells against :data:`SERIAL_CELLS` (its
+#: averaging and particles cost ~10-50x a single-material cell's split step)
+MIXTURE_WEIGHT = 16
 #: quantities recorded at each probe every step
 PROBE_FIELDS = ("p", "rho", "T")
 #: per-constituent fields of multi-material scenes: ``alpha/<material>``, ``Y/<material>``, ``mass/<material>``
@@ -135,7 +138,7 @@ class Simulation:
         self.row_scratch = np.zeros((grid.shape[1] + 1) * (grid.shape[2] + 1))
         self._totals = np.zeros(2 + grid.ndim)
         self.stages = compose_stages(self)
-        self.serial = math.prod(grid.cells) < SERIAL_CELLS
+        self.serial = math.prod(grid.cells) * (1 if self.mixture is None else MIXTURE_WEIGHT) < SERIAL_CELLS
         #: source stages that raise the signal speed before each CFL estimate
         self._speed_limiters = [stage for stage in self.stages if hasattr(stage, "limit_signal_speed")]
         #: padded (i, j, k) of the cell holding each ``output.probes`` point

@@ -300,7 +300,7 @@ def test_small_inadmissible_constituent_restarts_from_the_cell_state():
 def test_pressure_relaxation_work_sums_to_zero():
     """e_m - e_m0 = -p (v_m - v_m0) with sum Y v = sum Y v0 = v: the p dV work sums to zero, so
     the predictor energies (which sum to e) stay summed to e."""
-    from shockmix.plugins.closures.pressure_relaxation import relax
+    from shockmix.plugins.closures.pressure_relaxation import relaxation_kernels
 
     sim = shockmix.Simulation(shockmix.load_scene(dict(closed_box(1, "periodic", 8, 1, "pressure_relaxation", WATER_AIR))))
     k, prms = sim.mixture.kernels, sim.mixture.prms
@@ -308,7 +308,8 @@ def test_pressure_relaxation_work_sums_to_zero():
     v0, e0 = np.array([1e-3, 0.5, 0.0, 0.0]), np.array([8.0e5, 3.0e5, 0.0, 0.0])  # water at 3.5e8 Pa, air at 2.4e5 Pa
     v, e = float(Y @ v0), float(Y @ e0)
     v_out, e_out = np.zeros(4), np.zeros(4)
-    p, its, status = relax(k.pressure, k.sound_speed2, k.gruneisen, prms, 2, mat, Y, v0, e0, v, e, 1e-13, 60, v_out, e_out)
+    relax = relaxation_kernels(k.pressure, k.sound_speed2, k.gruneisen)
+    p, its, status = relax(prms, 2, mat, Y, v0, e0, v, e, 1e-13, 60, v_out, e_out)
     work = Y @ (e_out - e0)
     pm = [k.pressure(m, 1.0 / v_out[m], e_out[m], prms) for m in range(2)]
     print(f"\nrelaxation of water 3.5e8 Pa | air 2.4e5 Pa: p = {p:.6e} Pa after {its} iterations; sum Y (e - e0) = {work:.1e} J/kg (p dV ~ {p * abs(v_out[1] - v0[1]) * Y[1]:.1e}), phase p {pm}")

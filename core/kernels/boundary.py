@@ -61,3 +61,10 @@ def fill_ghosts(a, ghosts, kinds, normal_axis):
                     for j in range(n1):
                         for i in range(n0):
                             a[i, j, dst] = s * a[i, j, src]
+
+
+@njit(**NJIT)
+def fill_ghosts_components(X, ghosts, kinds):
+    """:func:`fill_ghosts` of every scalar component ``X[..., c]`` of a 4D padded array."""
+    for c in range(X.shape[3]):
+        fill_ghosts(X[:, :, :, c], ghosts, kinds, -1)

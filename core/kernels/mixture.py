@@ -16,11 +16,14 @@ All three are transported per unit mass by the donor-cell mass fluxes
 ``rho_m = Y_m rho / alpha_m = Y_m / phi_m``, i.e. the phase specific volume is
 ``v_m = phi_m / Y_m``, and the phase energy ``e_m = q_m / Y_m``.
 
-Per-cell EOS calls go through *material dispatchers* built once per process and per
-combination of EOS kernels (:func:`material_kernels`): ``pressure(m, rho, e, prms)``
-etc. with ``prms`` a tuple of ``MAX_MATERIALS`` parameter arrays. Kernels that take
-dispatchers (and the closure rule's cell solver) as arguments are compiled once per
-process per combination (numba does not cache kernels with function arguments).
+Per-cell EOS calls go through *material dispatchers* ``P(m, rho, e, prms)`` (pressure of
+material slot ``m``), ``C2``, ``EN``, ``G``, ``T``, with ``prms`` the tuple of the materials'
+parameter arrays. The kernels that call them are built by the factory
+:func:`mixture_kernels` from the dispatchers and the closure rule's cell solver (numba then
+calls them statically); :mod:`shockmix.specialise` calls it in a module generated for the
+scene's plugins and caches the result on disk. Their cell loops run over chunks of
+:data:`CHUNK` cells in parallel; every cell's result depends on that cell alone, so results
+do not depend on the thread count.
 
 Constituents whose mass fraction is at most ``Y_TRACE`` (relative to the cell's sum) are
 *traces*: they keep their transported phi and q (mass-weighted averages of the phase states
@@ -40,10 +43,11 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from .options import INLINE, KERNEL, NJIT, chunked
 
 
-MAX_MATERIALS = 6
 #: mass fraction (relative to the cell's sum) at or below which a constituent is a trace
 Y_TRACE = 1e-10
 #: a mixed cell without an admissible equilibrium is solved again with the constituents below
@@ -61,54 +65,32 @@ N_STATS = 7
 #: status codes returned by a closure rule's cell solver
 CONVERGED, UNCONVERGED, FAILED = 0, 1, 2
 
-JIT = dict(nogil=True, error_model="numpy")
-
+#: the material dispatchers of a scene (:mod:`shockmix.specialise`), for calls from Python
 MaterialKernels = namedtuple("MaterialKernels", "pressure sound_speed2 energy gruneisen temperature")
-_OPS = ("pressure_point", "sound_speed2_point", "energy_point", "gruneisen_point", "temperature_point")
-_DISPATCH_CACHE: dict = {}
-
-
-def _dispatch(f0, f1, f2, f3, f4, f5):
-    @njit(**JIT)
-    def call(m, a, b, prms):
-        if m == 0:
-            return f0(a, b, prms[0])
-        if m == 1:
-            return f1(a, b, prms[1])
-        if m == 2:
-            return f2(a, b, prms[2])
-        if m == 3:
-            return f3(a, b, prms[3])
-        if m == 4:
-            return f4(a, b, prms[4])
-        return f5(a, b, prms[5])
-
-    return call
-
-
-def material_kernels(eos_list) -> MaterialKernels:
-    """Dispatchers ``op(m, a, b, prms)`` over the scalar kernels of the EOS objects in
-    ``eos_list`` (slot ``m`` = material index; at most :data:`MAX_MATERIALS`), memoised per
-    combination of kernels so that kernels compiled for it are reused within the process."""
-    if not 1 <= len(eos_list) <= MAX_MATERIALS:
-        raise ValueError(f"1 to {MAX_MATERIALS} materials, got {len(eos_list)}")
-    fns = [[getattr(type(eos), op) for eos in eos_list] for op in _OPS]
-    key = tuple(tuple(id(f) for f in column) for column in fns)
-    if key not in _DISPATCH_CACHE:
-        padded = [column + [column[0]] * (MAX_MATERIALS - len(column)) for column in fns]
-        _DISPATCH_CACHE[key] = (MaterialKernels(*(_dispatch(*column) for column in padded)), fns)
-    return _DISPATCH_CACHE[key][0]
+#: cells per chunk of the parallel loops (fixed, so results and statistics do not depend on
+#: the thread count)
+CHUNK = 64
 
 
 def material_params(eos_list) -> tuple:
-    """The tuple of ``MAX_MATERIALS`` float64 parameter arrays (fresh, writeable, C order:
-    one numba type) of the dispatchers, padded with the first material's."""
-    prms = [np.array(eos.params, dtype=np.float64, order="C") for eos in eos_list]
-    return tuple(prms + [prms[0].copy() for _ in range(MAX_MATERIALS - len(prms))])
+    """The tuple of the materials' float64 parameter arrays (fresh, writeable, C order: one
+    numba type), in slot order."""
+    return tuple(np.array(eos.params, dtype=np.float64, order="C") for eos in eos_list)
+
+
+def n_chunks(shape) -> int:
+    """Number of :data:`CHUNK`-cell chunks of padded arrays of ``shape`` (rows of the statistics)."""
+    return -(-int(np.prod(shape[:3])) // CHUNK)
+
+
+@njit(**INLINE)
+def cell_of(q, n0, n1):
+    """(i, j, k) of the flat (Fortran-order) cell index ``q``."""
+    return q % n0, (q // n0) % n1, q // (n0 * n1)
 
 
 # --------------------------------------------------------------------------- helpers
-@njit(**JIT)
+@njit(**INLINE)
 def classify(X, i, j, k, nm):
     """(sum of the positive mass fractions, index of the largest, its value) of cell (i, j, k)."""
     ysum = 0.0
@@ -124,12 +106,12 @@ def classify(X, i, j, k, nm):
     return ysum, best, ymax
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def is_pure(ysum, ymax):
     return ymax >= (1.0 - Y_TRACE) * ysum
 
 
-@njit(**JIT)
+@njit(**INLINE)
 def _set_pure(X, i, j, k, nm, m, v, e):
     """phi and q of the dominant material ``m`` of a pure cell: the cell's volume and energy
     less those the traces keep (so that sum alpha = 1 and sum q = e hold exactly)."""
@@ -149,7 +131,7 @@ def _set_pure(X, i, j, k, nm, m, v, e):
 
 
 # --------------------------------------------------------------------------- solver helpers
-@njit(**JIT)
+@njit(**NJIT)
 def bisection_point(lo, hi):
     """The bisection point of the bracket (lo, hi) in the variable asinh(p / p_ref),
     p_ref = 1e-15 max(|lo|, |hi|): geometric where the ends differ by orders of magnitude
@@ -164,7 +146,7 @@ def bisection_point(lo, hi):
     return mid
 
 
-@njit(**JIT)
+@njit(**NJIT)
 def safeguarded(p_newton, lo, hi):
     """Newton's iterate when it lies inside the bracket (lo, hi), else :func:`bisection_point`."""
     if lo < p_newton < hi:
@@ -176,66 +158,70 @@ def safeguarded(p_newton, lo, hi):
 MARGIN_SHARE = 0.5
 
 
-@njit(**JIT)
-def _share_energy(C2, G, prms, n, mat, Y, v0, e0, v, de, work):
-    """The predictor energies: the cell's energy change since the last equilibrium, ``de`` (the
-    Euler stage's work, transport), goes to the constituents in proportion to their volumes,
-    ``Y_a de_a = alpha_a de`` (the isostrain p dV work: consistent with the isostrain
-    volumes, so that relaxation reproduces Wood's sound speed). A loss is capped at
-    ``MARGIN_SHARE`` of each phase's admissibility margin at constant volume,
-    ``c^2 / (Gamma (Gamma + 1))`` (the energy above c^2 = 0 for stiffened and ideal gases):
-    where the volume shares would exceed a cap, the shares are blended towards shares
-    proportional to the caps by the least amount that respects every cap. ``work`` is
-    scratch (one entry per constituent)."""
-    if de >= 0.0:
+def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
+    """The kernels of multi-material cells bound to the material dispatchers ``P``, ``C2``,
+    ``EN``, ``G``, ``T`` and the closure rule's cell solver ``solve`` (see the module docstring
+    and :mod:`shockmix.specialise`, which calls this in the module it generates and caches)."""
+
+    @njit(**KERNEL)
+    def _share_energy(prms, n, mat, Y, v0, e0, v, de, work):
+        """The predictor energies: the cell's energy change since the last equilibrium, ``de`` (the
+        Euler stage's work, transport), goes to the constituents in proportion to their volumes,
+        ``Y_a de_a = alpha_a de`` (the isostrain p dV work: consistent with the isostrain
+        volumes, so that relaxation reproduces Wood's sound speed). A loss is capped at
+        ``MARGIN_SHARE`` of each phase's admissibility margin at constant volume,
+        ``c^2 / (Gamma (Gamma + 1))`` (the energy above c^2 = 0 for stiffened and ideal gases):
+        where the volume shares would exceed a cap, the shares are blended towards shares
+        proportional to the caps by the least amount that respects every cap. ``work`` is
+        scratch (one entry per constituent)."""
+        if de >= 0.0:
+            for a in range(n):
+                e0[a] += de * v0[a] / v
+            return
+        total = 0.0
         for a in range(n):
-            e0[a] += de * v0[a] / v
-        return
-    total = 0.0
-    for a in range(n):
-        r = 1.0 / v0[a]
-        c2 = C2(mat[a], r, e0[a], prms)
-        g = G(mat[a], r, e0[a], prms)
-        cap = MARGIN_SHARE * Y[a] * c2 / (g * (g + 1.0)) if (c2 > 0.0 and g > 0.0) else 0.0
-        if not math.isfinite(cap):
-            cap = 0.0
-        work[a] = cap
-        total += cap
-    loss = -de
-    lam = 1.0
-    if total > 0.0:
+            r = 1.0 / v0[a]
+            c2 = C2(mat[a], r, e0[a], prms)
+            g = G(mat[a], r, e0[a], prms)
+            cap = MARGIN_SHARE * Y[a] * c2 / (g * (g + 1.0)) if (c2 > 0.0 and g > 0.0) else 0.0
+            if not math.isfinite(cap):
+                cap = 0.0
+            work[a] = cap
+            total += cap
+        loss = -de
+        lam = 1.0
+        if total > 0.0:
+            for a in range(n):
+                alpha = Y[a] * v0[a] / v
+                fair = work[a] / total
+                if loss * alpha > work[a] and alpha > fair:
+                    # lam loss alpha + (1 - lam) loss fair <= cap, possible while loss <= total
+                    lam = min(lam, max(0.0, (work[a] - loss * fair) / (loss * (alpha - fair))))
         for a in range(n):
             alpha = Y[a] * v0[a] / v
-            fair = work[a] / total
-            if loss * alpha > work[a] and alpha > fair:
-                # lam loss alpha + (1 - lam) loss fair <= cap, possible while loss <= total
-                lam = min(lam, max(0.0, (work[a] - loss * fair) / (loss * (alpha - fair))))
-    for a in range(n):
-        alpha = Y[a] * v0[a] / v
-        share = lam * alpha + ((1.0 - lam) * work[a] / total if total > 0.0 else 0.0)
-        e0[a] -= loss * share / Y[a]
+            share = lam * alpha + ((1.0 - lam) * work[a] / total if total > 0.0 else 0.0)
+            e0[a] -= loss * share / Y[a]
 
 
-@njit(**JIT)
-def _admissible(P, C2, prms, m, v, e):
-    """Finite pressure and c^2 > 0 of material ``m`` at (1/v, e)."""
-    r = 1.0 / v
-    return math.isfinite(P(m, r, e, prms)) and C2(m, r, e, prms) > 0.0
+    @njit(**KERNEL)
+    def _admissible(prms, m, v, e):
+        """Finite pressure and c^2 > 0 of material ``m`` at (1/v, e)."""
+        r = 1.0 / v
+        return math.isfinite(P(m, r, e, prms)) and C2(m, r, e, prms) > 0.0
 
 
-# --------------------------------------------------------------------------- pure cells
-@njit(**JIT)
-def pure_cells_state(rho, e, X, nm, P, C2, prms, p, c, cf):
-    """EOS update of the pure cells (all cells of the padded arrays): p, c (and the frozen
-    speed ``cf`` = c) from the dominant material's EOS, phi and q reset to the mixture's
-    state (traces keep theirs). Mixed cells are left to :func:`average_mixed_cells`. Returns the number of
-    inadmissible pure cells (rho <= 0, non-finite p, c^2 < 0)."""
-    n0, n1, n2 = rho.shape
-    bad = np.zeros(n1 * n2, dtype=np.int64)
-    for r in range(n1 * n2):
-        j, k = r % n1, r // n1
+    # --------------------------------------------------------------------------- pure cells
+    @chunked
+    @njit(**KERNEL)
+    def pure_cells_state(prms, rho, e, X, nm, p, c, cf, q):
+        """EOS update of the pure cells of chunk ``q`` (:data:`CHUNK` cells of the padded arrays):
+        p, c (and the frozen speed ``cf`` = c) from the dominant material's EOS, phi and q reset to
+        the mixture's state (traces keep theirs). Mixed cells are left to :func:`average_mixed_cells`.
+        Returns the number of inadmissible pure cells (rho <= 0, non-finite p, c^2 < 0)."""
+        n0, n1, n2 = rho.shape
         nb = 0
-        for i in range(n0):
+        for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
+            i, j, k = cell_of(cell, n0, n1)
             ysum, m, ymax = classify(X, i, j, k, nm)
             if not is_pure(ysum, ymax):
                 continue
@@ -257,226 +243,241 @@ def pure_cells_state(rho, e, X, nm, P, C2, prms, p, c, cf):
             c[i, j, k] = cc
             cf[i, j, k] = cc
             _set_pure(X, i, j, k, nm, m, 1.0 / rr, ee)
-        bad[r] = nb
-    return bad.sum()
+        return nb
 
 
-# --------------------------------------------------------------------------- mixed cells
-@njit(**JIT)
-def average_mixed_cells(rho, e, X, nm, ghosts, P, C2, EN, G, T, prms, solve, settings, p, c, cf, stats):
-    """The averaging stage: pressure equilibrium of every mixed cell by the closure rule's
-    cell solver ``solve``; writes p (volume-weighted phase pressure), c (Wood's mixture speed),
-    cf (the largest phase speed, for the CFL), and the new phi, q. ``stats[r, :]`` receives per
-    row (interior cells only) the counts and worst residuals (``STAT_*``). Returns the number of
-    inadmissible mixed cells (all cells)."""
-    n0, n1, n2 = rho.shape
-    bad = np.zeros(n1 * n2, dtype=np.int64)
-    stats[:, :] = 0.0
-    for r in range(n1 * n2):
-        j, k = r % n1, r // n1
-        interior_row = ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]
-        mat = np.empty(MAX_MATERIALS, dtype=np.int64)
-        Y = np.empty(MAX_MATERIALS)
-        v0 = np.empty(MAX_MATERIALS)
-        e0 = np.empty(MAX_MATERIALS)
-        v_out = np.empty(MAX_MATERIALS)
-        e_out = np.empty(MAX_MATERIALS)
+    # --------------------------------------------------------------------------- mixed cells
+    @njit(**KERNEL)
+    def _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, p, c, cf, s, mat, Y, v0, e0, v_out, e_out):
+        """The averaging stage in mixed cell (i, j, k) (see :func:`average_mixed_cells`);
+        statistics into the row ``s`` when ``interior``; returns 1 if the cell is inadmissible."""
+        rr, ee = rho[i, j, k], e[i, j, k]
+        if not (rr > 0.0 and math.isfinite(ee)):
+            p[i, j, k] = math.nan
+            c[i, j, k] = math.nan
+            cf[i, j, k] = math.nan
+            return 1
         nb = 0
-        for i in range(n0):
-            ysum, best, ymax = classify(X, i, j, k, nm)
-            if is_pure(ysum, ymax):
-                continue
-            rr, ee = rho[i, j, k], e[i, j, k]
-            interior = interior_row and ghosts[0] <= i < n0 - ghosts[0]
-            if not (rr > 0.0 and math.isfinite(ee)):
-                p[i, j, k] = math.nan
-                c[i, j, k] = math.nan
-                cf[i, j, k] = math.nan
-                nb += 1
-                continue
-            # the solve runs once more, with the constituents below Y_FALLBACK as traces, when it
-            # finds no admissible equilibrium
-            for attempt in range(2):
-                limit = Y_TRACE if attempt == 0 else Y_FALLBACK
-                ee = e[i, j, k]
-                # active constituents, normalised fractions, predictor volumes and energies; the
-                # traces keep their volume and energy, the active ones share the rest
-                n = 0
-                small = 0
-                yact = 0.0
-                phi_tr = 0.0
-                q_tr = 0.0
-                for m in range(nm):
-                    y = X[i, j, k, m]
-                    if y > limit * ysum:
-                        if y < Y_FALLBACK * ysum:
-                            small += 1
-                        mat[n] = m
-                        Y[n] = y
-                        yact += y
-                        phi = X[i, j, k, nm + m]
-                        v0[n] = phi / y if phi > 0.0 else 1.0 / rr
-                        e0[n] = X[i, j, k, 2 * nm + m] / y
-                        if y < Y_SMALL * ysum and not _admissible(P, C2, prms, m, v0[n], e0[n]):
-                            v0[n] = 1.0 / rr
-                            e0[n] = ee
-                        n += 1
-                    else:
-                        phi_tr += X[i, j, k, nm + m]
-                        q_tr += X[i, j, k, 2 * nm + m]
-                v = (1.0 / rr - phi_tr) / yact
-                ee = (ee - q_tr) / yact
-                if not v > 0.0:
-                    v = 1.0 / rr
-                vsum = 0.0
-                for a in range(n):
-                    Y[a] /= yact
-                    vsum += Y[a] * v0[a]
-                scale = v / vsum
-                esum = 0.0
-                for a in range(n):
-                    v0[a] *= scale
-                    esum += Y[a] * e0[a]
-                _share_energy(C2, G, prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
-                p_eq, iters, status = solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
-                # raw residuals of the rule, then exact closure of volume and energy
-                vs = 0.0
-                es = 0.0
-                eabs = abs(ee)
-                for a in range(n):
-                    vs += Y[a] * v_out[a]
-                    es += Y[a] * e_out[a]
-                    eabs = max(eabs, abs(e_out[a]))
-                res_v = abs(vs - v) / v
-                res_e = abs(es - ee) / eabs if eabs > 0.0 else 0.0
-                if not (math.isfinite(vs) and math.isfinite(es) and vs > 0.0):
-                    status = FAILED
-                if status == FAILED:
-                    for a in range(n):
-                        v_out[a] = v0[a]
-                        e_out[a] = e0[a]
-                    vs = v
-                    es = 0.0
-                    for a in range(n):
-                        es += Y[a] * e_out[a]
-                sv = v / vs
-                shift = ee - es
-                pmax = -math.inf
-                pmin = math.inf
-                psum = 0.0
-                inv_k = 0.0
-                cmax = 0.0
-                kmax = 0.0
-                ok = True
-                for a in range(n):
-                    v_out[a] *= sv
-                    e_out[a] += shift
-                    ra = 1.0 / v_out[a]
-                    pa = P(mat[a], ra, e_out[a], prms)
-                    c2 = C2(mat[a], ra, e_out[a], prms)
-                    alpha = Y[a] * v_out[a] / v
-                    psum += alpha * pa
-                    pmax = max(pmax, pa)
-                    pmin = min(pmin, pa)
-                    if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
-                        inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
-                        cmax = max(cmax, c2)
-                        kmax = max(kmax, ra * c2)
-                    else:
-                        ok = False
-                if not ok and attempt == 0 and small > 0:
-                    continue
-                p[i, j, k] = psum
-                if ok:
-                    c[i, j, k] = math.sqrt(v / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
-                    cf[i, j, k] = math.sqrt(cmax)
-                else:
-                    c[i, j, k] = math.nan
-                    cf[i, j, k] = math.nan
-                    nb += 1
-                # new phase states (the traces keep theirs)
-                for a in range(n):
-                    m = mat[a]
-                    y = X[i, j, k, m]
-                    X[i, j, k, nm + m] = y * v_out[a]
-                    X[i, j, k, 2 * nm + m] = y * e_out[a]
-                if interior:
-                    # relative to |p|, with the floor 1e-6 max(rho_a c_a^2): the round-off of a phase
-                    # pressure is ~eps rho_a c_a^2, so the floor sits 1e2 below the 1e-8 target
-                    scale_p = max(abs(psum), 1e-6 * kmax)
-                    mismatch = (pmax - pmin) / scale_p if scale_p > 0.0 else 0.0
-                    if not math.isfinite(mismatch):
-                        mismatch = math.inf
-                    s = stats[r]
-                    s[STAT_MIXED] += 1.0
-                    if status == UNCONVERGED:
-                        s[STAT_UNCONVERGED] += 1.0
-                    elif status == FAILED:
-                        s[STAT_FAILED] += 1.0
-                    s[STAT_MISMATCH] = max(s[STAT_MISMATCH], mismatch)
-                    s[STAT_ENERGY_RES] = max(s[STAT_ENERGY_RES], res_e)
-                    s[STAT_VOLUME_RES] = max(s[STAT_VOLUME_RES], res_v)
-                    s[STAT_ITERATIONS] += iters
-                break
-        bad[r] = nb
-    return bad.sum()
-
-
-@njit(**JIT)
-def cell_temperature(rho, e, X, i, j, k, nm, T, prms):
-    """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
-    mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell, over the phases
-    whose temperature is defined (a material without cv gives nan; nan when none is)."""
-    ysum, best, ymax = classify(X, i, j, k, nm)
-    if is_pure(ysum, ymax):
-        return T(best, rho[i, j, k], e[i, j, k], prms)
-    acc = 0.0
-    yact = 0.0
-    for m in range(nm):
-        y = X[i, j, k, m]
-        if y > Y_TRACE * ysum:
-            Tm = T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
-            if math.isfinite(Tm):
-                acc += y * Tm
-                yact += y
-    return acc / yact if yact > 0.0 else math.nan
-
-
-@njit(**JIT)
-def mixture_temperature(rho, e, X, nm, T, prms, out):
-    """:func:`cell_temperature` of every cell."""
-    n0, n1, n2 = rho.shape
-    for r in range(n1 * n2):
-        j, k = r % n1, r // n1
-        for i in range(n0):
-            out[i, j, k] = cell_temperature(rho, e, X, i, j, k, nm, T, prms)
-
-
-@njit(**JIT)
-def cells_temperature(rho, e, X, cells, nm, T, prms, out):
-    """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
-    for c in range(cells.shape[0]):
-        out[c] = cell_temperature(rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm, T, prms)
-
-
-@njit(**JIT)
-def phase_pressures(rho, e, X, nm, P, prms, out):
-    """Per cell and material, the phase pressure p_m(rho_m, e_m) (nan where the material is a
-    trace or absent; the cell's p in pure cells for the dominant material): ``out[..., m]``."""
-    n0, n1, n2 = rho.shape
-    for r in range(n1 * n2):
-        j, k = r % n1, r // n1
-        for i in range(n0):
-            ysum, best, ymax = classify(X, i, j, k, nm)
-            for m in range(nm):
-                out[i, j, k, m] = math.nan
-            if is_pure(ysum, ymax):
-                out[i, j, k, best] = P(best, rho[i, j, k], e[i, j, k], prms)
-                continue
+        # the solve runs once more, with the constituents below Y_FALLBACK as traces, when it
+        # finds no admissible equilibrium
+        for attempt in range(2):
+            limit = Y_TRACE if attempt == 0 else Y_FALLBACK
+            ee = e[i, j, k]
+            # active constituents, normalised fractions, predictor volumes and energies; the
+            # traces keep their volume and energy, the active ones share the rest
+            n = 0
+            small = 0
+            yact = 0.0
+            phi_tr = 0.0
+            q_tr = 0.0
             for m in range(nm):
                 y = X[i, j, k, m]
-                if y > Y_TRACE * ysum:
-                    out[i, j, k, m] = P(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+                if y > limit * ysum:
+                    if y < Y_FALLBACK * ysum:
+                        small += 1
+                    mat[n] = m
+                    Y[n] = y
+                    yact += y
+                    phi = X[i, j, k, nm + m]
+                    v0[n] = phi / y if phi > 0.0 else 1.0 / rr
+                    e0[n] = X[i, j, k, 2 * nm + m] / y
+                    if y < Y_SMALL * ysum and not _admissible(prms, m, v0[n], e0[n]):
+                        v0[n] = 1.0 / rr
+                        e0[n] = ee
+                    n += 1
+                else:
+                    phi_tr += X[i, j, k, nm + m]
+                    q_tr += X[i, j, k, 2 * nm + m]
+            v = (1.0 / rr - phi_tr) / yact
+            ee = (ee - q_tr) / yact
+            if not v > 0.0:
+                v = 1.0 / rr
+            vsum = 0.0
+            for a in range(n):
+                Y[a] /= yact
+                vsum += Y[a] * v0[a]
+            scale = v / vsum
+            esum = 0.0
+            for a in range(n):
+                v0[a] *= scale
+                esum += Y[a] * e0[a]
+            _share_energy(prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
+            p_eq, iters, status = solve(prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
+            # raw residuals of the rule, then exact closure of volume and energy
+            vs = 0.0
+            es = 0.0
+            eabs = abs(ee)
+            for a in range(n):
+                vs += Y[a] * v_out[a]
+                es += Y[a] * e_out[a]
+                eabs = max(eabs, abs(e_out[a]))
+            res_v = abs(vs - v) / v
+            res_e = abs(es - ee) / eabs if eabs > 0.0 else 0.0
+            if not (math.isfinite(vs) and math.isfinite(es) and vs > 0.0):
+                status = FAILED
+            if status == FAILED:
+                for a in range(n):
+                    v_out[a] = v0[a]
+                    e_out[a] = e0[a]
+                vs = v
+                es = 0.0
+                for a in range(n):
+                    es += Y[a] * e_out[a]
+            sv = v / vs
+            shift = ee - es
+            pmax = -math.inf
+            pmin = math.inf
+            psum = 0.0
+            inv_k = 0.0
+            cmax = 0.0
+            kmax = 0.0
+            ok = True
+            for a in range(n):
+                v_out[a] *= sv
+                e_out[a] += shift
+                ra = 1.0 / v_out[a]
+                pa = P(mat[a], ra, e_out[a], prms)
+                c2 = C2(mat[a], ra, e_out[a], prms)
+                alpha = Y[a] * v_out[a] / v
+                psum += alpha * pa
+                pmax = max(pmax, pa)
+                pmin = min(pmin, pa)
+                if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
+                    inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
+                    cmax = max(cmax, c2)
+                    kmax = max(kmax, ra * c2)
+                else:
+                    ok = False
+            if not ok and attempt == 0 and small > 0:
+                continue
+            p[i, j, k] = psum
+            if ok:
+                c[i, j, k] = math.sqrt(v / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
+                cf[i, j, k] = math.sqrt(cmax)
+            else:
+                c[i, j, k] = math.nan
+                cf[i, j, k] = math.nan
+                nb = 1
+            # new phase states (the traces keep theirs)
+            for a in range(n):
+                m = mat[a]
+                y = X[i, j, k, m]
+                X[i, j, k, nm + m] = y * v_out[a]
+                X[i, j, k, 2 * nm + m] = y * e_out[a]
+            if interior:
+                # relative to |p|, with the floor 1e-6 max(rho_a c_a^2): the round-off of a phase
+                # pressure is ~eps rho_a c_a^2, so the floor sits 1e2 below the 1e-8 target
+                scale_p = max(abs(psum), 1e-6 * kmax)
+                mismatch = (pmax - pmin) / scale_p if scale_p > 0.0 else 0.0
+                if not math.isfinite(mismatch):
+                    mismatch = math.inf
+                s[STAT_MIXED] += 1.0
+                if status == UNCONVERGED:
+                    s[STAT_UNCONVERGED] += 1.0
+                elif status == FAILED:
+                    s[STAT_FAILED] += 1.0
+                s[STAT_MISMATCH] = max(s[STAT_MISMATCH], mismatch)
+                s[STAT_ENERGY_RES] = max(s[STAT_ENERGY_RES], res_e)
+                s[STAT_VOLUME_RES] = max(s[STAT_VOLUME_RES], res_v)
+                s[STAT_ITERATIONS] += iters
+            break
+        return nb
+
+
+    @chunked
+    @njit(**KERNEL)
+    def average_mixed_cells(prms, rho, e, X, nm, ghosts, settings, mask, p, c, cf, stats, q):
+        """The averaging stage on chunk ``q`` (:data:`CHUNK` cells): pressure equilibrium of every
+        mixed cell by the closure rule's cell solver ``solve``; writes p (volume-weighted phase
+        pressure), c (Wood's mixture speed), cf (the largest phase speed, for the CFL), and the new
+        phi, q, in the cells where ``mask`` (padded, int8) is nonzero. ``stats[q, :]`` receives the
+        chunk's counts and worst residuals over its interior cells (``STAT_*``). Returns the number of inadmissible mixed cells (all cells)."""
+        n0, n1, n2 = rho.shape
+        s = stats[q]
+        s[:] = 0.0
+        mat = np.empty(nm, dtype=np.int64)
+        Y = np.empty(nm)
+        v0 = np.empty(nm)
+        e0 = np.empty(nm)
+        v_out = np.empty(nm)
+        e_out = np.empty(nm)
+        nb = 0
+        for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
+            i, j, k = cell_of(cell, n0, n1)
+            if not mask[i, j, k]:
+                continue
+            ysum, best, ymax = classify(X, i, j, k, nm)
+            if is_pure(ysum, ymax):
+                continue
+            interior = ghosts[0] <= i < n0 - ghosts[0] and ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]
+            nb += _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
+        return nb
+
+
+    @njit(**KERNEL)
+    def cell_temperature(prms, rho, e, X, i, j, k, nm):
+        """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
+        mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell, over the phases
+        whose temperature is defined (a material without cv gives nan; nan when none is)."""
+        ysum, best, ymax = classify(X, i, j, k, nm)
+        if is_pure(ysum, ymax):
+            return T(best, rho[i, j, k], e[i, j, k], prms)
+        acc = 0.0
+        yact = 0.0
+        for m in range(nm):
+            y = X[i, j, k, m]
+            if y > Y_TRACE * ysum:
+                Tm = T(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+                if math.isfinite(Tm):
+                    acc += y * Tm
+                    yact += y
+        return acc / yact if yact > 0.0 else math.nan
+
+
+    @chunked
+    @njit(**KERNEL)
+    def mixture_temperature(prms, rho, e, X, nm, out, q):
+        """:func:`cell_temperature` of the cells of chunk ``q``; returns 0."""
+        n0, n1, n2 = rho.shape
+        for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
+            i, j, k = cell_of(cell, n0, n1)
+            out[i, j, k] = cell_temperature(prms, rho, e, X, i, j, k, nm)
+        return 0
+
+
+    @njit(**KERNEL)
+    def cells_temperature(prms, rho, e, X, cells, nm, out):
+        """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
+        for c in range(cells.shape[0]):
+            out[c] = cell_temperature(prms, rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm)
+
+
+    @njit(**KERNEL)
+    def phase_pressures(prms, rho, e, X, nm, out):
+        """Per cell and material, the phase pressure p_m(rho_m, e_m) (nan where the material is a
+        trace or absent; the cell's p in pure cells for the dominant material): ``out[..., m]``."""
+        n0, n1, n2 = rho.shape
+        for k in range(n2):
+            for j in range(n1):
+                for i in range(n0):
+                    ysum, best, ymax = classify(X, i, j, k, nm)
+                    for m in range(nm):
+                        out[i, j, k, m] = math.nan
+                    if is_pure(ysum, ymax):
+                        out[i, j, k, best] = P(best, rho[i, j, k], e[i, j, k], prms)
+                        continue
+                    for m in range(nm):
+                        y = X[i, j, k, m]
+                        if y > Y_TRACE * ysum:
+                            out[i, j, k, m] = P(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+
+    return {
+        "pure_cells_state": pure_cells_state,
+        "average_mixed_cells": average_mixed_cells,
+        "mixture_temperature": mixture_temperature,
+        "cells_temperature": cells_temperature,
+        "phase_pressures": phase_pressures,
+    }
 
 
 def reduce_stats(stats: np.ndarray) -> dict:

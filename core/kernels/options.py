@@ -1,12 +1,27 @@
 """The single source of numba options for every shockmix kernel.
 
-``NJIT`` kernels are cached on disk (``NUMBA_CACHE_DIR`` relocates the cache for
-read-only installs); ``PARALLEL`` kernels split their outer loop over numba's threads
+``NJIT`` kernels are cached on disk (:mod:`shockmix.jitcache`: ``SHOCKMIX_CACHE_DIR``
+relocates the cache); ``PARALLEL`` kernels split their outer loop over numba's threads
 (``NUMBA_NUM_THREADS``). ``error_model="numpy"`` lets a division by zero give inf/nan,
 which the step's admissibility checks catch, instead of raising inside a kernel.
 """
+
+from numba import njit
 
 NJIT = dict(cache=True, nogil=True, error_model="numpy")
 PARALLEL = dict(NJIT, parallel=True)
 #: small helpers called from inside kernels, inlined into their callers by numba
 INLINE = dict(NJIT, inline="always")
+
+
+#: kernels built inside a factory (see :mod:`shockmix.specialise`): compiled and cached as part
+#: of the generated kernel that calls them
+KERNEL = dict(nogil=True, error_model="numpy")
+
+
+def chunked(kernel):
+    """Mark a factory-built kernel as *chunked*: it takes a chunk index ``q`` (int64) last and
+    returns a count for that chunk; :mod:`shockmix.specialise` generates a kernel that takes the
+    number of chunks first, runs them over numba's threads and returns the sum of the counts."""
+    kernel.chunked = True
+    return kernel

@@ -14,16 +14,26 @@ carrier materials (transported by the mass fluxes), 0 for inclusion slots (summe
 particles). The cell density counts both; the carrier arrays of the transport (``rho_c``,
 ``Ec``, ``Xc``: per unit carrier mass) leave the inclusions out.
 
-Every loop over particles is serial and in index order, so sums are reproducible.
+Threads and reproducibility: loops that touch one particle or one cell run over numba's
+threads directly. Deposits (particles adding to cells) run *slab by slab*: the particles are
+sorted (stably, by index) into slabs of ``width`` cells along the last active axis by the
+cell of their lowest cloud-in-cell corner (:func:`sort_into_slabs`); a particle of slab ``s``
+touches cells ``s w .. s w + w`` of that axis only, so the slabs of one parity run at once
+without sharing a cell; the edge slabs, whose shares may fold across the domain (periodic
+sides), run last, in order. Every cell thus sums its shares in one fixed order whatever the
+thread count: results are bit-identical on 1 and N threads.
 """
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .boundary import PERIODIC, REFLECTIVE
-from .options import INLINE, NJIT
+from .options import INLINE, KERNEL, NJIT, PARALLEL, chunked
+
+#: particles per task of the per-particle parallel loops
+PARTICLE_CHUNK = 256
 
 
 @njit(**INLINE)
@@ -88,7 +98,41 @@ def _kinetic(W, i, j, k):
 
 
 @njit(**NJIT)
-def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc):
+def sort_into_slabs(pos, alive, lower, inv_dx, ghosts, axis, width, start, order):
+    """Counting sort of the live particles into slabs of ``width`` cells along ``axis`` by the
+    padded index of their lowest cloud-in-cell corner: slab ``s`` holds
+    ``order[start[s]:start[s + 1]]``, in increasing particle index."""
+    nsl = start.size - 1
+    start[:] = 0
+    for p in range(alive.size):
+        if alive[p]:
+            start[_slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl) + 1] += 1
+    for s in range(nsl):
+        start[s + 1] += start[s]
+    fill = start[:-1].copy()
+    for p in range(alive.size):
+        if alive[p]:
+            s = _slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl)
+            order[fill[s]] = p
+            fill[s] += 1
+
+
+@njit(**INLINE)
+def _slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl):
+    b = int(math.floor((pos[p, axis] - lower[axis]) * inv_dx[axis] - 0.5 + ghosts[axis]))
+    return min(max(b, 0) // width, nsl - 1)
+
+
+@njit(**INLINE)
+def _slab_colour(start, edge, colour):
+    """(first slab, count) of the interior slabs of parity ``colour`` (slabs strictly between
+    the edge slabs ``edge[0]`` and ``edge[1]``), taken two apart."""
+    first = edge[0] + 1 + colour
+    return first, max(0, (edge[1] - first + 1) // 2)
+
+
+@njit(**PARALLEL)
+def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc, start, order, edge, scratch):
     """The Euler stage's work on each cell, ``de = Ebar - |Wbar|^2/2 - e``, shared by volume
     (the isostrain p dV work): each inclusion phase gains ``sum_c w_c rho_c de_c v_a`` per
     unit mass (w_c its cloud-in-cell weights), each carrier constituent ``alpha_m de`` (its
@@ -96,13 +140,51 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
     (inclusion mass)/V``, ``Ec`` such that the cell's total energy is the carrier's plus its
     share of the inclusions' (internal + kinetic) exactly, and ``Xc`` (carrier slots per unit
     carrier mass, inclusion slots 0). ``acc[..., 0:2]`` is scratch (inclusion mass and energy
-    per cell)."""
+    per cell), ``scratch[p, 0]`` the particle's internal energy [J]; ``start``, ``order``:
+    the slabs of :func:`sort_into_slabs`, ``edge`` its first and last edge slab."""
     n0, n1, n2 = rho.shape
     nm = carrier.size
+    for q in prange(-(-mass.size // PARTICLE_CHUNK)):
+        _gather_work(rho, Wb, Eb, e, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, scratch, np.int64(q))
+    acc[...] = 0.0
+    for colour in range(2):
+        first, count = _slab_colour(start, edge, colour)
+        for t in prange(count):
+            _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(first + 2 * t))
+    for s in range(start.size - 1):
+        if s <= edge[0] or s >= edge[1]:
+            _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(s))
+    for r in prange(n1 * n2):
+        j, k = r % n1, r // n1
+        if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
+            continue
+        for i in range(ghosts[0], n0 - ghosts[0]):
+            rr = rho[i, j, k]
+            inv_v = 1.0 / volume[i]
+            rc = rr - acc[i, j, k, 0] * inv_v
+            de = Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k]
+            rho_c[i, j, k] = rc
+            Ec[i, j, k] = (rr * Eb[i, j, k] - acc[i, j, k, 1] * inv_v) / rc
+            scale = rr / rc
+            for m in range(nm):
+                if carrier[m]:
+                    phi = X[i, j, k, nm + m]
+                    Xc[i, j, k, m] = X[i, j, k, m] * scale
+                    Xc[i, j, k, nm + m] = phi * scale
+                    Xc[i, j, k, 2 * nm + m] = (X[i, j, k, 2 * nm + m] + rr * phi * de) * scale
+                else:
+                    Xc[i, j, k, m] = 0.0
+                    Xc[i, j, k, nm + m] = 0.0
+                    Xc[i, j, k, 2 * nm + m] = 0.0
+
+
+@njit(**NJIT)
+def _gather_work(rho, Wb, Eb, e, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, scratch, q):
+    """Chunk ``q`` of :func:`share_work`'s particle loop (a separate function keeps the parallel
+    loop's code small, which numba compiles many times faster)."""
     idx = np.empty((8, 3), dtype=np.int64)
     wts = np.empty(8)
-    acc[...] = 0.0
-    for p in range(mass.size):
+    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
         if not alive[p]:
             continue
         nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
@@ -116,144 +198,188 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
             if ma > 0.0:
                 en[p, a] += work * v[p, a]
                 e_p += ma * en[p, a]
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            acc[i, j, k, 0] += wts[c] * mass[p]
-            acc[i, j, k, 1] += wts[c] * (e_p + mass[p] * _kinetic(Wb, i, j, k))
-    for k in range(ghosts[2], n2 - ghosts[2]):
-        for j in range(ghosts[1], n1 - ghosts[1]):
-            for i in range(ghosts[0], n0 - ghosts[0]):
-                r = rho[i, j, k]
-                inv_v = 1.0 / volume[i]
-                rc = r - acc[i, j, k, 0] * inv_v
-                de = Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k]
-                rho_c[i, j, k] = rc
-                Ec[i, j, k] = (r * Eb[i, j, k] - acc[i, j, k, 1] * inv_v) / rc
-                scale = r / rc
-                for m in range(nm):
-                    if carrier[m]:
-                        phi = X[i, j, k, nm + m]
-                        Xc[i, j, k, m] = X[i, j, k, m] * scale
-                        Xc[i, j, k, nm + m] = phi * scale
-                        Xc[i, j, k, 2 * nm + m] = (X[i, j, k, 2 * nm + m] + r * phi * de) * scale
-                    else:
-                        Xc[i, j, k, m] = 0.0
-                        Xc[i, j, k, nm + m] = 0.0
-                        Xc[i, j, k, 2 * nm + m] = 0.0
+        scratch[p, 0] = e_p
 
 
 @njit(**NJIT)
-def move_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, acc):
+def _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, s):
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
+    for n in range(start[s], start[s + 1]):
+        p = order[n]
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            acc[i, j, k, 0] += wts[c] * mass[p]
+            acc[i, j, k, 1] += wts[c] * (scratch[p, 0] + mass[p] * _kinetic(Wb, i, j, k))
+
+
+@njit(**PARALLEL)
+def advance_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch):
     """Advance every particle with the intermediate velocity ``Wbar`` interpolated to its
     position (cloud-in-cell weights, forward Euler over dt [s]). A particle carries its
     share of its cells' momentum and energy, ``m sum_c w_c Wbar_c`` and ``m (e + sum_c w_c
-    |Wbar_c|^2/2)``, and deposits them, with its mass, by the weights at its new position.
-    Boundaries: periodic sides wrap, reflective sides mirror the position; through a
-    transmissive side the particle leaves the domain (``alive`` False). ``acc[..., 0]``
-    receives the inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]`` energy
-    per cell."""
+    |Wbar_c|^2/2)``, into ``scratch[p, 0:3]`` (momentum per unit mass) and ``scratch[p, 3]``
+    (energy [J]), deposited at the new position by :func:`deposit_moved`. Boundaries:
+    periodic sides wrap, reflective sides mirror the position; through a transmissive side
+    the particle leaves the domain (``alive`` False)."""
     nd = Wb.shape[3]
+    shape = (Wb.shape[0], Wb.shape[1], Wb.shape[2])
+    for q in prange(-(-mass.size // PARTICLE_CHUNK)):
+        _advance_chunk(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, np.int64(q))
+
+
+@njit(**NJIT)
+def _advance_chunk(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, q):
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    vel = np.empty(3)
+    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
+        if alive[p]:
+            _advance(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, idx, wts, vel, p)
+
+
+@njit(**INLINE)
+def _advance(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, idx, wts, vel, p):
+    nd = Wb.shape[3]
+    shape = (Wb.shape[0], Wb.shape[1], Wb.shape[2])
+    for d in range(3):
+        scratch[p, d] = 0.0
+        vel[d] = 0.0
+    kin = 0.0
+    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+    for c in range(nc):
+        i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+        kin += wts[c] * _kinetic(Wb, i, j, k)
+        for d in range(nd):
+            scratch[p, d] += wts[c] * Wb[i, j, k, d]
+    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, False, idx, wts)
+    for c in range(nc):
+        for d in range(nd):
+            vel[d] += wts[c] * Wb[idx[c, 0], idx[c, 1], idx[c, 2], d]
+    scratch[p, 3] = mass[p] * (kin + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
+    out = False
+    for d in range(nd):
+        x = pos[p, d] + vel[d] * dt
+        lo, hi = lower[d], upper[d]
+        if x < lo or x >= hi:
+            side = 0 if x < lo else 1
+            kind = kinds[d, side]
+            if kind == PERIODIC:
+                x = x + (hi - lo) if side == 0 else x - (hi - lo)
+            elif kind == REFLECTIVE:
+                x = 2.0 * lo - x if side == 0 else 2.0 * hi - x
+                if x >= hi:  # the mirror of a point just past the upper face
+                    x = np.nextafter(hi, lo)
+            else:
+                out = True
+        pos[p, d] = x
+    if out:
+        alive[p] = False
+
+
+@njit(**PARALLEL)
+def deposit_moved(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, edge, scratch):
+    """The moved particles' mass, momentum and energy (``scratch`` of
+    :func:`advance_particles`) by their weights at the new position: ``acc[..., 0]`` the
+    inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]`` energy per cell."""
+    acc[...] = 0.0
+    for colour in range(2):
+        first, count = _slab_colour(start, edge, colour)
+        for t in prange(count):
+            _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(first + 2 * t))
+    for s in range(start.size - 1):
+        if s <= edge[0] or s >= edge[1]:
+            _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(s))
+
+
+@njit(**NJIT)
+def _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, s):
+    nd = acc.shape[3] - 2
     shape = (acc.shape[0], acc.shape[1], acc.shape[2])
     idx = np.empty((8, 3), dtype=np.int64)
     wts = np.empty(8)
-    mom = np.empty(3)
-    vel = np.empty(3)
-    acc[...] = 0.0
-    for p in range(mass.size):
-        if not alive[p]:
-            continue
-        for d in range(3):
-            mom[d] = 0.0
-            vel[d] = 0.0
-        kin = 0.0
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            kin += wts[c] * _kinetic(Wb, i, j, k)
-            for d in range(nd):
-                mom[d] += wts[c] * Wb[i, j, k, d]
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, False, idx, wts)
-        for c in range(nc):
-            for d in range(nd):
-                vel[d] += wts[c] * Wb[idx[c, 0], idx[c, 1], idx[c, 2], d]
-        energy = mass[p] * (kin + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
-        out = False
-        for d in range(nd):
-            x = pos[p, d] + vel[d] * dt
-            lo, hi = lower[d], upper[d]
-            if x < lo or x >= hi:
-                side = 0 if x < lo else 1
-                kind = kinds[d, side]
-                if kind == PERIODIC:
-                    x = x + (hi - lo) if side == 0 else x - (hi - lo)
-                elif kind == REFLECTIVE:
-                    x = 2.0 * lo - x if side == 0 else 2.0 * hi - x
-                    if x >= hi:  # the mirror of a point just past the upper face
-                        x = np.nextafter(hi, lo)
-                else:
-                    out = True
-            pos[p, d] = x
-        if out:
-            alive[p] = False
-            continue
+    for n in range(start[s], start[s + 1]):
+        p = order[n]
         nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
         for c in range(nc):
             i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
             acc[i, j, k, 0] += wts[c] * mass[p]
             for d in range(nd):
-                acc[i, j, k, 1 + d] += wts[c] * mass[p] * mom[d]
-            acc[i, j, k, 1 + nd] += wts[c] * energy
+                acc[i, j, k, 1 + d] += wts[c] * mass[p] * scratch[p, d]
+            acc[i, j, k, 1 + nd] += wts[c] * scratch[p, 3]
 
 
-@njit(**NJIT)
+@njit(**PARALLEL)
 def homogenize(rho, W, E, X, carrier, ghosts, volume, acc):
     """Cells = carrier (``rho``, ``W``, ``E`` of the carrier's transport, ``X`` per unit
     carrier mass on entry) + the inclusions' shares at the end of the step (``acc`` of
-    :func:`move_particles`), in place on the interior cells: density, velocity and energy
+    :func:`deposit_moved`), in place on the interior cells: density, velocity and energy
     of the whole cell; carrier slots of ``X`` rescaled to per unit cell mass."""
     n0, n1, n2 = rho.shape
     nd = W.shape[3]
     nm = carrier.size
-    for k in range(ghosts[2], n2 - ghosts[2]):
-        for j in range(ghosts[1], n1 - ghosts[1]):
-            for i in range(ghosts[0], n0 - ghosts[0]):
-                inv_v = 1.0 / volume[i]
-                rc = rho[i, j, k]
-                r = rc + acc[i, j, k, 0] * inv_v
-                for d in range(nd):
-                    W[i, j, k, d] = (rc * W[i, j, k, d] + acc[i, j, k, 1 + d] * inv_v) / r
-                E[i, j, k] = (rc * E[i, j, k] + acc[i, j, k, 1 + nd] * inv_v) / r
-                rho[i, j, k] = r
-                scale = rc / r
-                for m in range(nm):
-                    if carrier[m]:
-                        X[i, j, k, m] *= scale
-                        X[i, j, k, nm + m] *= scale
-                        X[i, j, k, 2 * nm + m] *= scale
+    for r in prange(n1 * n2):
+        j, k = r % n1, r // n1
+        if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
+            continue
+        for i in range(ghosts[0], n0 - ghosts[0]):
+            inv_v = 1.0 / volume[i]
+            rc = rho[i, j, k]
+            r_new = rc + acc[i, j, k, 0] * inv_v
+            for d in range(nd):
+                W[i, j, k, d] = (rc * W[i, j, k, d] + acc[i, j, k, 1 + d] * inv_v) / r_new
+            E[i, j, k] = (rc * E[i, j, k] + acc[i, j, k, 1 + nd] * inv_v) / r_new
+            rho[i, j, k] = r_new
+            scale = rc / r_new
+            for m in range(nm):
+                if carrier[m]:
+                    X[i, j, k, m] *= scale
+                    X[i, j, k, nm + m] *= scale
+                    X[i, j, k, 2 * nm + m] *= scale
+
+
+@njit(**PARALLEL)
+def deposit_slots(rho, X, carrier, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, volume, start, order, edge, mask):
+    """Inclusion slots of ``X`` (mass fraction, volume and energy per unit cell mass) summed
+    from the particles' cloud-in-cell shares, at the cell density ``rho``, in the interior
+    cells where ``mask`` (padded, int8) is nonzero; the others keep theirs."""
+    n0, n1, n2 = rho.shape
+    nm = carrier.size
+    for r in prange(n1 * n2):
+        j, k = r % n1, r // n1
+        if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
+            continue
+        for i in range(ghosts[0], n0 - ghosts[0]):
+            if not mask[i, j, k]:
+                continue
+            for m in range(nm):
+                if not carrier[m]:
+                    X[i, j, k, m] = 0.0
+                    X[i, j, k, nm + m] = 0.0
+                    X[i, j, k, 2 * nm + m] = 0.0
+    for colour in range(2):
+        first, count = _slab_colour(start, edge, colour)
+        for t in prange(count):
+            _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, np.int64(first + 2 * t))
+    for s in range(start.size - 1):
+        if s <= edge[0] or s >= edge[1]:
+            _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, np.int64(s))
 
 
 @njit(**NJIT)
-def deposit_slots(rho, X, carrier, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, volume):
-    """Inclusion slots of ``X`` (mass fraction, volume and energy per unit cell mass) summed
-    from the particles' cloud-in-cell shares, at the cell density ``rho``."""
-    n0, n1, n2 = rho.shape
-    nm = carrier.size
+def _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, s):
+    nm = X.shape[3] // 3
     idx = np.empty((8, 3), dtype=np.int64)
     wts = np.empty(8)
-    for k in range(ghosts[2], n2 - ghosts[2]):
-        for j in range(ghosts[1], n1 - ghosts[1]):
-            for i in range(ghosts[0], n0 - ghosts[0]):
-                for m in range(nm):
-                    if not carrier[m]:
-                        X[i, j, k, m] = 0.0
-                        X[i, j, k, nm + m] = 0.0
-                        X[i, j, k, 2 * nm + m] = 0.0
-    for p in range(mass.size):
-        if not alive[p]:
-            continue
+    for n in range(start[s], start[s + 1]):
+        p = order[n]
         nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
         for c in range(nc):
             i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            if not mask[i, j, k]:
+                continue
             share = wts[c] / (rho[i, j, k] * volume[i])
             for a in range(2):
                 ma = _phase_mass(mass, frac, p, a)
@@ -285,38 +411,60 @@ def deposit_totals(pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, 
             acc[i, j, k, 2] += wts[c] * energy
 
 
-@njit(**NJIT)
+@njit(**PARALLEL)
 def scatter_states(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds):
     """Each particle phase takes the change of its slot's state in its cells from ``X0`` (the
     deposit) to ``X`` (the equilibrium), averaged with its cloud-in-cell weights over the cells
     where the slot holds mass: dv = d(phi)/Y, de = d(q)/Y (Brackbill's FLIP update: the
     increments, not the states, are interpolated, so a particle's own volume and energy are
-    not smoothed across cells; Bakhvalov's homogenization is the cell's equilibrium)."""
-    nm = X.shape[3] // 3
-    shape = (X.shape[0], X.shape[1], X.shape[2])
+    not smoothed across cells; Bakhvalov's homogenization is the cell's equilibrium).
+    Returns the number of particle phases whose increment would make their volume
+    non-positive (they keep their state)."""
+    nchunks = -(-mass.size // PARTICLE_CHUNK)
+    dropped = np.zeros(nchunks, dtype=np.int64)
+    for q in prange(nchunks):
+        dropped[q] = _scatter_chunk(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, np.int64(q))
+    return dropped.sum()
+
+
+@njit(**NJIT)
+def _scatter_chunk(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, q):
     idx = np.empty((8, 3), dtype=np.int64)
     wts = np.empty(8)
-    for p in range(mass.size):
-        if not alive[p]:
+    dropped = 0
+    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
+        if alive[p]:
+            dropped += _scatter(X, X0, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, idx, wts, p)
+    return dropped
+
+
+@njit(**INLINE)
+def _scatter(X, X0, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, idx, wts, p):
+    nm = X.shape[3] // 3
+    shape = (X.shape[0], X.shape[1], X.shape[2])
+    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
+    dropped = 0
+    for a in range(2):
+        if not _phase_mass(mass, frac, p, a) > 0.0:
             continue
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-        for a in range(2):
-            if not _phase_mass(mass, frac, p, a) > 0.0:
-                continue
-            m = _slot(mat, prod, p, a)
-            wsum = 0.0
-            dv = 0.0
-            de = 0.0
-            for c in range(nc):
-                i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-                y = X[i, j, k, m]
-                if y > 0.0 and X[i, j, k, nm + m] > 0.0:
-                    wsum += wts[c]
-                    dv += wts[c] * (X[i, j, k, nm + m] - X0[i, j, k, nm + m]) / y
-                    de += wts[c] * (X[i, j, k, 2 * nm + m] - X0[i, j, k, 2 * nm + m]) / y
-            if wsum > 0.0 and v[p, a] + dv / wsum > 0.0:
+        m = _slot(mat, prod, p, a)
+        wsum = 0.0
+        dv = 0.0
+        de = 0.0
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            y = X[i, j, k, m]
+            if y > 0.0 and X[i, j, k, nm + m] > 0.0:
+                wsum += wts[c]
+                dv += wts[c] * (X[i, j, k, nm + m] - X0[i, j, k, nm + m]) / y
+                de += wts[c] * (X[i, j, k, 2 * nm + m] - X0[i, j, k, 2 * nm + m]) / y
+        if wsum > 0.0:
+            if v[p, a] + dv / wsum > 0.0:
                 v[p, a] += dv / wsum
                 en[p, a] += de / wsum
+            else:
+                dropped += 1
+    return dropped
 
 
 @njit(**NJIT)
@@ -329,38 +477,53 @@ def inclusion_mass(mass, alive):
     return total
 
 
-@njit(nogil=True, error_model="numpy")
-def phase_step(P, T, prms, step, transform, params, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt):
-    """Phase transition of the particles whose parent slot is ``src`` and product slot
-    ``dst``: the phase diagram's ``step(p, T, x, dt, params) -> x_new`` at the parent phase's
-    (p, T) advances the product fraction; the converted mass takes the state
-    ``transform(rho_from, e_from, prms[src], prms[dst]) -> (rho_to, e_to)`` and mixes,
-    mass-weighted, into the particle's product phase. The cell's energy is untouched: the
-    averaging stage that follows re-equilibrates the cell (the surroundings do the p dV
-    work of the volume change). Not cached (it receives functions); returns
-    (converted mass [kg], particles whose conversion had no admissible product state)."""
-    converted = 0.0
-    failed = 0
-    for p in range(mass.size):
-        x = frac[p]
-        if not alive[p] or mat[p] != src or prod[p] != dst or x >= 1.0:
-            continue
-        rho_from = 1.0 / v[p, 0]
-        e_from = en[p, 0]
-        x_new = step(P(src, rho_from, e_from, prms), T(src, rho_from, e_from, prms), x, dt, params)
-        if not x_new > x:
-            continue
-        rho_to, e_to = transform(rho_from, e_from, prms[src], prms[dst])
-        if not (rho_to > 0.0 and math.isfinite(e_to)):
-            failed += 1
-            continue
-        dx = x_new - x
-        if x > 0.0:
-            v[p, 1] = (x * v[p, 1] + dx / rho_to) / x_new
-            en[p, 1] = (x * en[p, 1] + dx * e_to) / x_new
-        else:
-            v[p, 1] = 1.0 / rho_to
-            en[p, 1] = e_to
-        frac[p] = x_new
-        converted += mass[p] * dx
-    return converted, failed
+def phase_kernels(P, T, step, transform) -> dict:
+    """The phase-transition kernel bound to the material dispatchers ``P``, ``T`` and a phase
+    diagram's ``step`` and ``transform`` (:mod:`shockmix.specialise`)."""
+
+    @chunked
+    @njit(**KERNEL)
+    def phase_step(prms, params, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt, lower, inv_dx, ghosts, kinds, converted, touched, q):
+        """Phase transition of the particles of chunk ``q`` (:data:`PARTICLE_CHUNK` particles)
+        whose parent slot is ``src`` and product slot ``dst``: the phase diagram's
+        ``step(p, T, x, dt, params) -> x_new`` at the parent phase's (p, T) advances the product
+        fraction; the converted mass takes the state ``transform(rho_from, e_from, prms[src],
+        prms[dst]) -> (rho_to, e_to)`` and mixes, mass-weighted, into the particle's product
+        phase. The cell's energy is untouched: the averaging stage that follows re-equilibrates
+        the cell (the surroundings do the p dV work of the volume change). Writes
+        the chunk's converted mass [kg] to ``converted[q]``, sets ``touched`` (padded, int8) to 1
+        in the cloud-in-cell cells of every converting particle, and returns the number of
+        particles whose conversion had no admissible product state (they stay unconverted)."""
+        total = 0.0
+        failed = 0
+        idx = np.empty((8, 3), dtype=np.int64)
+        wts = np.empty(8)
+        for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
+            x = frac[p]
+            if not alive[p] or mat[p] != src or prod[p] != dst or x >= 1.0:
+                continue
+            rho_from = 1.0 / v[p, 0]
+            e_from = en[p, 0]
+            x_new = step(P(src, rho_from, e_from, prms), T(src, rho_from, e_from, prms), x, dt, params)
+            if not x_new > x:
+                continue
+            rho_to, e_to = transform(rho_from, e_from, prms[src], prms[dst])
+            if not (rho_to > 0.0 and math.isfinite(e_to)):
+                failed += 1
+                continue
+            dx = x_new - x
+            if x > 0.0:
+                v[p, 1] = (x * v[p, 1] + dx / rho_to) / x_new
+                en[p, 1] = (x * en[p, 1] + dx * e_to) / x_new
+            else:
+                v[p, 1] = 1.0 / rho_to
+                en[p, 1] = e_to
+            frac[p] = x_new
+            total += mass[p] * dx
+            nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, touched.shape, True, idx, wts)
+            for c in range(nc):
+                touched[idx[c, 0], idx[c, 1], idx[c, 2]] = 1
+        converted[q] = total
+        return failed
+
+    return {"phase_step": phase_step}

@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 
 from shockmix.hookspecs import hookimpl
+from shockmix.kernels.options import KERNEL
 from shockmix.kernels.mixture import CONVERGED, FAILED, UNCONVERGED, bisection_point, safeguarded
 from shockmix.mixture import ClosureRule
 from shockmix.schemas import ClosureConfig
@@ -39,64 +40,70 @@ from shockmix.specs import ComponentSpec
 EPS = 2.220446049250313e-16
 
 
-@njit(nogil=True, error_model="numpy")
-def solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
-    tol = settings[0]
-    max_iter = int(settings[1])
-    lo = math.inf
-    hi = -math.inf
-    p = 0.0
-    for a in range(n):
-        v_out[a] = v0[a]
-        r = 1.0 / v0[a]
-        pe = P(mat[a], r, e, prms)
-        if math.isfinite(pe):
-            lo = min(lo, pe)
-            hi = max(hi, pe)
-        p += Y[a] * v0[a] / v * P(mat[a], r, e0[a], prms)  # volume-weighted predictor pressure
-    if not lo <= hi:
+def make_solve(P, C2, EN, G, T):
+    """The cell solver (the closure contract of :mod:`shockmix.mixture`) bound to the material
+    dispatchers."""
+
+    @njit(**KERNEL)
+    def solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
+        tol = settings[0]
+        max_iter = int(settings[1])
+        lo = math.inf
+        hi = -math.inf
+        p = 0.0
         for a in range(n):
-            e_out[a] = e0[a]
-        return math.nan, 0, FAILED
-    if not lo < p < hi:
-        p = bisection_point(lo, hi)
-    for it in range(1, max_iter + 1):
-        F = -e
-        dF = 0.0
-        scale = abs(e)
-        stiff = 0.0
-        ok = True
-        for a in range(n):
+            v_out[a] = v0[a]
             r = 1.0 / v0[a]
-            ea = EN(mat[a], r, p, prms)
-            g = G(mat[a], r, ea, prms)
-            c2 = C2(mat[a], r, ea, prms)
-            e_out[a] = ea
-            if not (math.isfinite(ea) and c2 > 0.0 and g > 0.0):
-                ok = False
-            F += Y[a] * ea
-            dF += Y[a] * v0[a] / g
-            scale = max(scale, abs(ea))
-            stiff = max(stiff, g / v0[a])
-        # closing the energy exactly shifts every e_a by -F: phase pressures then move by
-        # rho_a Gamma_a |F|, which must stay below tol |p|
-        if ok and abs(F) <= max(tol * min(scale, abs(p) / stiff), 4.0 * EPS * scale):
-            return p, it, CONVERGED
-        if not ok or F < 0.0:
-            lo = p
-        else:
-            hi = p
-        if hi - lo <= 4.0 * EPS * max(abs(lo), abs(hi)):
-            return p, it, CONVERGED if ok else FAILED
-        p = safeguarded(p - F / dF if ok else math.nan, lo, hi)
-    for a in range(n):
-        e_out[a] = EN(mat[a], 1.0 / v0[a], p, prms)
-    return p, max_iter, UNCONVERGED
+            pe = P(mat[a], r, e, prms)
+            if math.isfinite(pe):
+                lo = min(lo, pe)
+                hi = max(hi, pe)
+            p += Y[a] * v0[a] / v * P(mat[a], r, e0[a], prms)  # volume-weighted predictor pressure
+        if not lo <= hi:
+            for a in range(n):
+                e_out[a] = e0[a]
+            return math.nan, 0, FAILED
+        if not lo < p < hi:
+            p = bisection_point(lo, hi)
+        for it in range(1, max_iter + 1):
+            F = -e
+            dF = 0.0
+            scale = abs(e)
+            stiff = 0.0
+            ok = True
+            for a in range(n):
+                r = 1.0 / v0[a]
+                ea = EN(mat[a], r, p, prms)
+                g = G(mat[a], r, ea, prms)
+                c2 = C2(mat[a], r, ea, prms)
+                e_out[a] = ea
+                if not (math.isfinite(ea) and c2 > 0.0 and g > 0.0):
+                    ok = False
+                F += Y[a] * ea
+                dF += Y[a] * v0[a] / g
+                scale = max(scale, abs(ea))
+                stiff = max(stiff, g / v0[a])
+            # closing the energy exactly shifts every e_a by -F: phase pressures then move by
+            # rho_a Gamma_a |F|, which must stay below tol |p|
+            if ok and abs(F) <= max(tol * min(scale, abs(p) / stiff), 4.0 * EPS * scale):
+                return p, it, CONVERGED
+            if not ok or F < 0.0:
+                lo = p
+            else:
+                hi = p
+            if hi - lo <= 4.0 * EPS * max(abs(lo), abs(hi)):
+                return p, it, CONVERGED if ok else FAILED
+            p = safeguarded(p - F / dF if ok else math.nan, lo, hi)
+        for a in range(n):
+            e_out[a] = EN(mat[a], 1.0 / v0[a], p, prms)
+        return p, max_iter, UNCONVERGED
+
+    return solve
 
 
 def build(config: "EnergyRedistributionConfig") -> ClosureRule:
     return ClosureRule(
-        "energy_redistribution", solve, np.array([config.tolerance, float(config.max_iterations)]),
+        "energy_redistribution", make_solve, np.array([config.tolerance, float(config.max_iterations)]),
         "volumes fixed, energies redistributed until the pressures agree (the seed paper's rule)",
     )
 

@@ -34,9 +34,10 @@ import numpy as np
 from numba import njit
 
 from shockmix.hookspecs import hookimpl
-from shockmix.kernels.mixture import CONVERGED, FAILED, MAX_MATERIALS, UNCONVERGED
+from shockmix.kernels.options import KERNEL
+from shockmix.kernels.mixture import CONVERGED, FAILED, UNCONVERGED
 from shockmix.mixture import ClosureRule
-from shockmix.plugins.closures.pressure_relaxation import relax
+from shockmix.plugins.closures.pressure_relaxation import relaxation_kernels
 from shockmix.schemas import ClosureConfig
 from shockmix.specs import ComponentSpec
 
@@ -49,136 +50,143 @@ EPS = 2.220446049250313e-16
 KEEP = 1e-10
 
 
-@njit(nogil=True, error_model="numpy")
-def _merit(P, C2, T, prms, n, mat, Y, vv, ee, v, e, p, Tm, out_p, out_t, out_c2):
-    """(largest scaled residual, its round-off floor) at (vv, ee, p, Tm) (inf where a phase is
-    not admissible); fills the phase pressures, temperatures and c^2. The floor is the
-    round-off of the stiffest phase pressure, ~16 eps rho_a c_a^2, relative to the scale."""
-    pscale = abs(p)
-    kmax = 0.0
-    for a in range(n):
-        r = 1.0 / vv[a]
-        out_p[a] = P(mat[a], r, ee[a], prms)
-        out_t[a] = T(mat[a], r, ee[a], prms)
-        out_c2[a] = C2(mat[a], r, ee[a], prms)
-        if not (vv[a] > 0.0 and out_c2[a] > 0.0 and math.isfinite(out_p[a]) and out_t[a] > 0.0 and math.isfinite(out_t[a])):
-            return math.inf, 0.0
-        pscale = max(pscale, 1e-6 * r * out_c2[a])
-        kmax = max(kmax, r * out_c2[a])
-    rv = -v
-    re = -e
-    escale = abs(e)
-    worst = 0.0
-    for a in range(n):
-        rv += Y[a] * vv[a]
-        re += Y[a] * ee[a]
-        escale = max(escale, abs(ee[a]))
-        worst = max(worst, abs(out_p[a] - p) / pscale, abs(out_t[a] - Tm) / Tm)
-    return max(worst, abs(rv) / v, abs(re) / escale), 16.0 * EPS * kmax / pscale
+def make_solve(P, C2, EN, G, T):
+    """The cell solver (the closure contract of :mod:`shockmix.mixture`) bound to the material
+    dispatchers; it starts from the pressure-relaxation solver bound to the same ones."""
+    relax = relaxation_kernels(P, C2, G)
+
+    @njit(**KERNEL)
+    def _merit(prms, n, mat, Y, vv, ee, v, e, p, Tm, out_p, out_t, out_c2):
+        """(largest scaled residual, its round-off floor) at (vv, ee, p, Tm) (inf where a phase is
+        not admissible); fills the phase pressures, temperatures and c^2. The floor is the
+        round-off of the stiffest phase pressure, ~16 eps rho_a c_a^2, relative to the scale."""
+        pscale = abs(p)
+        kmax = 0.0
+        for a in range(n):
+            r = 1.0 / vv[a]
+            out_p[a] = P(mat[a], r, ee[a], prms)
+            out_t[a] = T(mat[a], r, ee[a], prms)
+            out_c2[a] = C2(mat[a], r, ee[a], prms)
+            if not (vv[a] > 0.0 and out_c2[a] > 0.0 and math.isfinite(out_p[a]) and out_t[a] > 0.0 and math.isfinite(out_t[a])):
+                return math.inf, 0.0
+            pscale = max(pscale, 1e-6 * r * out_c2[a])
+            kmax = max(kmax, r * out_c2[a])
+        rv = -v
+        re = -e
+        escale = abs(e)
+        worst = 0.0
+        for a in range(n):
+            rv += Y[a] * vv[a]
+            re += Y[a] * ee[a]
+            escale = max(escale, abs(ee[a]))
+            worst = max(worst, abs(out_p[a] - p) / pscale, abs(out_t[a] - Tm) / Tm)
+        return max(worst, abs(rv) / v, abs(re) / escale), 16.0 * EPS * kmax / pscale
 
 
-@njit(nogil=True, error_model="numpy")
-def solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
-    tol = settings[0]
-    max_iter = int(settings[1])
-    p, its, status = relax(P, C2, G, prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out)
-    if status == FAILED:
-        return p, its, status
-    p_relaxed = p
-    vv = np.empty(MAX_MATERIALS)
-    ee = np.empty(MAX_MATERIALS)
-    vt = np.empty(MAX_MATERIALS)
-    et = np.empty(MAX_MATERIALS)
-    pa = np.empty(MAX_MATERIALS)
-    ta = np.empty(MAX_MATERIALS)
-    c2 = np.empty(MAX_MATERIALS)
-    ji = np.empty((MAX_MATERIALS, 4))
-    Tm = 0.0
-    for a in range(n):
-        vv[a] = v_out[a]
-        ee[a] = e_out[a]
-        Tm += Y[a] * T(mat[a], 1.0 / vv[a], ee[a], prms)
-    merit, floor = _merit(P, C2, T, prms, n, mat, Y, vv, ee, v, e, p, Tm, pa, ta, c2)
-    for it in range(1, max_iter + 1):
-        if merit <= max(tol, floor):
+    @njit(**KERNEL)
+    def solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
+        tol = settings[0]
+        max_iter = int(settings[1])
+        p, its, status = relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out)
+        if status == FAILED:
+            return p, its, status
+        p_relaxed = p
+        vv = np.empty(n)
+        ee = np.empty(n)
+        vt = np.empty(n)
+        et = np.empty(n)
+        pa = np.empty(n)
+        ta = np.empty(n)
+        c2 = np.empty(n)
+        ji = np.empty((n, 4))
+        Tm = 0.0
+        for a in range(n):
+            vv[a] = v_out[a]
+            ee[a] = e_out[a]
+            Tm += Y[a] * T(mat[a], 1.0 / vv[a], ee[a], prms)
+        merit, floor = _merit(prms, n, mat, Y, vv, ee, v, e, p, Tm, pa, ta, c2)
+        for it in range(1, max_iter + 1):
+            if merit <= max(tol, floor):
+                for a in range(n):
+                    v_out[a] = vv[a]
+                    e_out[a] = ee[a]
+                return p, its + it, CONVERGED
+            if not math.isfinite(merit):
+                break
+            a11 = a12 = a21 = a22 = 0.0
+            b1 = b2 = 0.0
+            rv = -v
+            re = -e
+            singular = False
+            for a in range(n):
+                r = 1.0 / vv[a]
+                g = G(mat[a], r, ee[a], prms)
+                pv = -r * r * c2[a] + r * pa[a] * g
+                pe = r * g
+                hv = FD_STEP * vv[a]
+                he = FD_STEP * (abs(ee[a]) + c2[a])
+                tv = (T(mat[a], 1.0 / (vv[a] + hv), ee[a], prms) - T(mat[a], 1.0 / (vv[a] - hv), ee[a], prms)) / (2.0 * hv)
+                te = (T(mat[a], r, ee[a] + he, prms) - T(mat[a], r, ee[a] - he, prms)) / (2.0 * he)
+                det = pv * te - pe * tv
+                if not (det != 0.0 and math.isfinite(det)):
+                    singular = True
+                    break
+                # J^-1 = [[te, -pe], [-tv, pv]] / det
+                i11, i12, i21, i22 = te / det, -pe / det, -tv / det, pv / det
+                ji[a, 0], ji[a, 1], ji[a, 2], ji[a, 3] = i11, i12, i21, i22
+                r1, r2 = pa[a] - p, ta[a] - Tm
+                a11 += Y[a] * i11
+                a12 += Y[a] * i12
+                a21 += Y[a] * i21
+                a22 += Y[a] * i22
+                b1 += Y[a] * (i11 * r1 + i12 * r2)
+                b2 += Y[a] * (i21 * r1 + i22 * r2)
+                rv += Y[a] * vv[a]
+                re += Y[a] * ee[a]
+            if singular:
+                break
+            b1 -= rv
+            b2 -= re
+            det = a11 * a22 - a12 * a21
+            if not (det != 0.0 and math.isfinite(det)):
+                break
+            dp = (a22 * b1 - a12 * b2) / det
+            dT = (a11 * b2 - a21 * b1) / det
+            lam = 1.0
+            accepted = False
+            for _ in range(40):
+                for a in range(n):
+                    r1, r2 = dp - (pa[a] - p), dT - (ta[a] - Tm)
+                    vt[a] = vv[a] + lam * (ji[a, 0] * r1 + ji[a, 1] * r2)
+                    et[a] = ee[a] + lam * (ji[a, 2] * r1 + ji[a, 3] * r2)
+                p_t = p + lam * dp
+                T_t = Tm + lam * dT
+                if T_t > 0.0:
+                    m_t, f_t = _merit(prms, n, mat, Y, vt, et, v, e, p_t, T_t, pa, ta, c2)
+                    if m_t < merit:
+                        accepted = True
+                        break
+                lam *= 0.5
+            if not accepted:
+                break
+            for a in range(n):
+                vv[a] = vt[a]
+                ee[a] = et[a]
+            p, Tm, merit, floor = p_t, T_t, m_t, f_t
+        if merit <= KEEP:  # stalled short of the tolerance, but well inside the pressure bound
             for a in range(n):
                 v_out[a] = vv[a]
                 e_out[a] = ee[a]
-            return p, its + it, CONVERGED
-        if not math.isfinite(merit):
-            break
-        a11 = a12 = a21 = a22 = 0.0
-        b1 = b2 = 0.0
-        rv = -v
-        re = -e
-        singular = False
-        for a in range(n):
-            r = 1.0 / vv[a]
-            g = G(mat[a], r, ee[a], prms)
-            pv = -r * r * c2[a] + r * pa[a] * g
-            pe = r * g
-            hv = FD_STEP * vv[a]
-            he = FD_STEP * (abs(ee[a]) + c2[a])
-            tv = (T(mat[a], 1.0 / (vv[a] + hv), ee[a], prms) - T(mat[a], 1.0 / (vv[a] - hv), ee[a], prms)) / (2.0 * hv)
-            te = (T(mat[a], r, ee[a] + he, prms) - T(mat[a], r, ee[a] - he, prms)) / (2.0 * he)
-            det = pv * te - pe * tv
-            if not (det != 0.0 and math.isfinite(det)):
-                singular = True
-                break
-            # J^-1 = [[te, -pe], [-tv, pv]] / det
-            i11, i12, i21, i22 = te / det, -pe / det, -tv / det, pv / det
-            ji[a, 0], ji[a, 1], ji[a, 2], ji[a, 3] = i11, i12, i21, i22
-            r1, r2 = pa[a] - p, ta[a] - Tm
-            a11 += Y[a] * i11
-            a12 += Y[a] * i12
-            a21 += Y[a] * i21
-            a22 += Y[a] * i22
-            b1 += Y[a] * (i11 * r1 + i12 * r2)
-            b2 += Y[a] * (i21 * r1 + i22 * r2)
-            rv += Y[a] * vv[a]
-            re += Y[a] * ee[a]
-        if singular:
-            break
-        b1 -= rv
-        b2 -= re
-        det = a11 * a22 - a12 * a21
-        if not (det != 0.0 and math.isfinite(det)):
-            break
-        dp = (a22 * b1 - a12 * b2) / det
-        dT = (a11 * b2 - a21 * b1) / det
-        lam = 1.0
-        accepted = False
-        for _ in range(40):
-            for a in range(n):
-                r1, r2 = dp - (pa[a] - p), dT - (ta[a] - Tm)
-                vt[a] = vv[a] + lam * (ji[a, 0] * r1 + ji[a, 1] * r2)
-                et[a] = ee[a] + lam * (ji[a, 2] * r1 + ji[a, 3] * r2)
-            p_t = p + lam * dp
-            T_t = Tm + lam * dT
-            if T_t > 0.0:
-                m_t, f_t = _merit(P, C2, T, prms, n, mat, Y, vt, et, v, e, p_t, T_t, pa, ta, c2)
-                if m_t < merit:
-                    accepted = True
-                    break
-            lam *= 0.5
-        if not accepted:
-            break
-        for a in range(n):
-            vv[a] = vt[a]
-            ee[a] = et[a]
-        p, Tm, merit, floor = p_t, T_t, m_t, f_t
-    if merit <= KEEP:  # stalled short of the tolerance, but well inside the pressure bound
-        for a in range(n):
-            v_out[a] = vv[a]
-            e_out[a] = ee[a]
-        return p, its + max_iter, UNCONVERGED
-    # fallback: the pressure-relaxation state, still in v_out, e_out
-    return p_relaxed, its + max_iter, UNCONVERGED
+            return p, its + max_iter, UNCONVERGED
+        # fallback: the pressure-relaxation state, still in v_out, e_out
+        return p_relaxed, its + max_iter, UNCONVERGED
+
+    return solve
 
 
 def build(config: "PressureTemperatureConfig") -> ClosureRule:
     return ClosureRule(
-        "pressure_temperature", solve, np.array([config.tolerance, float(config.max_iterations)]),
+        "pressure_temperature", make_solve, np.array([config.tolerance, float(config.max_iterations)]),
         "pressure and temperature equilibrium", needs_temperature=True,
     )
 

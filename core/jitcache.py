@@ -1,0 +1,123 @@
+"""Where shockmix keeps what it compiles and tabulates, and when that goes stale.
+
+numba's own cache checks only the source file of the cached function: a kernel that
+inlines a helper from another module (``kernels/reconstruction.py`` into the stage kernels,
+an EOS kernel into a generated dispatch module) would keep running the old helper after
+that module is edited. :class:`SourceTreeLocator` is a numba cache locator for the source
+files of shockmix and of every package that provides shockmix plugins (entry-point group
+``shockmix``): its source stamp is one hash over all of those files, so editing any of them
+invalidates every kernel compiled from them, and nothing stale is ever loaded. Other
+packages keep numba's default locators.
+
+Cache root: ``$SHOCKMIX_CACHE_DIR``, else ``$XDG_CACHE_HOME/shockmix``, else
+``~/.cache/shockmix``; compiled kernels under ``numba/``, generated dispatch modules under
+``dispatch/`` (:mod:`shockmix.specialise`), CoolProp tables under ``coolprop/``.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import importlib.util
+import os
+from pathlib import Path
+
+from numba.core import caching
+
+GROUP = "shockmix"
+
+
+def cache_dir() -> Path:
+    """``$SHOCKMIX_CACHE_DIR``, else ``$XDG_CACHE_HOME/shockmix``, else ``~/.cache/shockmix``."""
+    if os.environ.get("SHOCKMIX_CACHE_DIR"):
+        return Path(os.environ["SHOCKMIX_CACHE_DIR"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "shockmix"
+
+
+def _package_dirs(name: str) -> list[str]:
+    """Directories of the importable package ``name`` (found without importing its code)."""
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return []
+    if spec is None:
+        return []
+    if spec.submodule_search_locations:
+        return [os.path.abspath(p) for p in spec.submodule_search_locations]
+    return [os.path.abspath(spec.origin)] if spec.origin else []
+
+
+@functools.cache
+def source_roots() -> tuple[str, ...]:
+    """Source directories (and single-file modules) of shockmix and of the packages that
+    declare shockmix entry points, plus the generated dispatch modules' directory."""
+    roots = set()
+    for name in ("shockmix", "shockmix.plugins", "shockmix.schemas"):
+        roots.update(_package_dirs(name))
+    for ep in importlib.metadata.entry_points(group=GROUP):
+        roots.update(_package_dirs(ep.module.split(".")[0]))
+    roots.add(str(cache_dir() / "dispatch"))
+    return tuple(sorted(roots))
+
+
+def _covered(path: str) -> bool:
+    path = os.path.abspath(path)
+    return any(path == root or path.startswith(root + os.sep) for root in source_roots())
+
+
+@functools.cache
+def sources_stamp() -> str:
+    """sha256 over the paths and contents of every ``.py`` file under :func:`source_roots`
+    (the generated dispatch modules excepted: each is named by the hash of what it binds)."""
+    h = hashlib.sha256()
+    dispatch = str(cache_dir() / "dispatch")
+    for root in source_roots():
+        if root == dispatch:
+            continue
+        files = [root] if os.path.isfile(root) else sorted(
+            os.path.join(d, f) for d, _, names in os.walk(root) for f in names if f.endswith(".py")
+        )
+        for path in files:
+            h.update(path.encode())
+            with open(path, "rb") as fh:
+                h.update(hashlib.sha256(fh.read()).digest())
+    return h.hexdigest()
+
+
+class SourceTreeLocator(caching._CacheLocator):
+    """numba cache locator for the files under :func:`source_roots`: cache files in
+    ``cache_dir()/numba``, stamped with :func:`sources_stamp`."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._path = str(cache_dir() / "numba" / self.get_suitable_cache_subpath(py_file))
+
+    def get_cache_path(self):
+        return self._path
+
+    def get_source_stamp(self):
+        return sources_stamp()
+
+    def get_disambiguator(self):
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not (os.path.exists(py_file) and _covered(py_file)):
+            return None
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None  # unwritable: numba's own locators decide
+        return self
+
+
+def install() -> None:
+    """Put :class:`SourceTreeLocator` first among numba's cache locators (idempotent)."""
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.60
+    locators = impl._locator_classes
+    if SourceTreeLocator not in locators:
+        locators.insert(0, SourceTreeLocator)

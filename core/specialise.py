@@ -1,0 +1,205 @@
+"""Kernels specialised to a scene's plugins, generated as Python source and cached on disk.
+
+Per-cell kernels of multi-material cells call the EOS of whichever material a constituent
+is, and the closure rule's or phase diagram's numba functions. numba caches no kernel that
+receives functions as arguments, and inlining them (``inline="always"``) into one kernel
+makes numba's compile minutes long. Such kernels are therefore built by *kernel factories*:
+module-level Python functions whose parameters are the functions they call (the material
+dispatchers ``P``, ``C2``, ``EN``, ``G``, ``T`` and plugin functions) and which return a dict
+of numba kernels defined inside them (numba calls a closure's functions statically).
+:func:`specialise` writes a small module that
+
+* defines one *material dispatcher* per EOS operation, ``P(m, a, b, prms)`` = the pressure
+  kernel of material ``m`` (a switch over the scene's materials; ``prms`` the tuple of their
+  parameter arrays), likewise ``C2`` (c^2), ``EN`` (e from p), ``G`` (Grueneisen), ``T``;
+* calls the factories with them, and wraps every kernel they return in a module-level
+  ``cache=True`` kernel; a *chunked* kernel (:func:`shockmix.kernels.options.chunked`)
+  becomes a per-chunk kernel and a ``prange`` loop over the chunks that calls it (the
+  loop's own code stays tiny, which keeps numba's parallel passes fast; the chunk index is
+  passed as int64 so that the chunk kernel compiles for one signature).
+
+The module lives in ``cache_dir()/dispatch`` under a name that hashes its source text (so
+the plugin set, the materials' order and the plugin functions name it) and the sources of
+modules outside shockmix's own trees; its compiled code is stamped with the hash of every
+shockmix and plugin source (:mod:`shockmix.jitcache`), so an edit anywhere recompiles and a
+second process compiles nothing. No material cap: the switch has one branch per material.
+
+The same EOS point kernels and factories can serve a GPU backend: emitting this module with
+``numba.cuda.jit(device=True)`` dispatchers and kernels (the factories' kernels are plain
+numba functions of scalars and arrays) compiles them for the device unchanged.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+from pathlib import Path
+from types import ModuleType
+from typing import Callable, Sequence
+
+from .errors import PluginError
+from .jitcache import _covered, cache_dir
+
+#: material dispatcher name -> EOS point kernel (:data:`shockmix.eos.KERNELS`)
+EOS_OPS = {
+    "P": "pressure_point",
+    "C2": "sound_speed2_point",
+    "EN": "energy_point",
+    "G": "gruneisen_point",
+    "T": "temperature_point",
+}
+
+_LOADED: dict[str, ModuleType] = {}
+
+
+def _reference(fn: Callable, what: str) -> tuple[str, str]:
+    """(module, attribute) under which the numba function ``fn`` is importable."""
+    py = getattr(fn, "py_func", None)
+    if py is None:
+        raise PluginError(f"{what} is not a numba function: {fn!r}")
+    module, name = py.__module__, py.__name__
+    mod = sys.modules.get(module)
+    if mod is None or getattr(mod, name, None) is not fn or "<locals>" in py.__qualname__:
+        raise PluginError(f"{what} ({py.__qualname__} in {module}) must be a module-level numba function, importable as {module}.{name}")
+    return module, name
+
+
+def _outside_hash(modules: set[str]) -> str:
+    """Hash of the source files of the modules outside shockmix's own trees (their edits
+    must rename the generated module; edits inside the trees restamp its cache)."""
+    h = hashlib.sha256()
+    for module in sorted(modules):
+        path = getattr(sys.modules[module], "__file__", None)
+        if path and not _covered(path):
+            h.update(Path(path).read_bytes())
+    return h.hexdigest()
+
+
+def _call(factory, names: dict, what: str) -> str:
+    """``factory(<its parameters by name from names>)`` as source text."""
+    params = list(inspect.signature(factory).parameters)
+    missing = [p for p in params if p not in names]
+    if missing:
+        raise PluginError(f"{what}: no binding for parameter(s) {missing} of {factory.__qualname__}")
+    return ", ".join(names[p] for p in params)
+
+
+def _products(factory, bound: dict) -> dict:
+    """The kernels ``factory`` returns (called with placeholders: nothing compiles)."""
+    args = {name: None for name in inspect.signature(factory).parameters}
+    kernels = factory(**args)
+    if not isinstance(kernels, dict):
+        raise PluginError(f"kernel factory {factory.__qualname__} must return a dict of numba kernels")
+    return kernels
+
+
+def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable, dict]], label: str) -> tuple[str, set[str]]:
+    modules: dict[str, str] = {}
+
+    def alias(module: str) -> str:
+        return modules.setdefault(module, f"_m{len(modules)}")
+
+    body = []
+    for short, op in EOS_OPS.items():
+        for m, cls in enumerate(eos_classes):
+            module, name = _reference(getattr(cls, op), f"{cls.__name__}.{op}")
+            body.append(f"_{short}{m} = {alias(module)}.{name}")
+    for short in EOS_OPS:
+        body += ["", "", "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
+        for m in range(len(eos_classes) - 1):
+            body += [f"    if m == {m}:", f"        return _{short}{m}(a, b, prms[{m}])"]
+        last = len(eos_classes) - 1
+        body.append(f"    return _{short}{last}(a, b, prms[{last}])")
+    body.append("")
+    for f, (prefix, factory, bound) in enumerate(factories):
+        names = {op: op for op in EOS_OPS}
+        for key, fn in bound.items():
+            target = f"_f{f}_{key}"
+            if hasattr(fn, "py_func"):  # a numba function: bound as it is
+                module, name = _reference(fn, f"{key} of {factory.__qualname__}")
+                body.append(f"{target} = {alias(module)}.{name}")
+            else:  # a factory of the plugin: called with the dispatchers
+                module, name = _reference_factory(fn, f"{key} of {factory.__qualname__}")
+                body.append(f"{target} = {alias(module)}.{name}({_call(fn, names, key)})")
+            names[key] = target
+        module, name = _reference_factory(factory, "kernel factory")
+        body.append(f"_k{f} = {alias(module)}.{name}({_call(factory, names, name)})")
+        for kname, kernel in _products(factory, bound).items():
+            params = list(inspect.signature(kernel.py_func).parameters)
+            wrapper, inner = f"{prefix}{kname}", f"_k{f}_{kname}"
+            body += ["", "", f'{inner} = _k{f}["{kname}"]']
+            if getattr(kernel, "chunked", False):
+                if params[-1] != "q":
+                    raise PluginError(f"chunked kernel {kname} of {factory.__qualname__} must take the chunk index q last")
+                body += [
+                    "", "",
+                    "@njit(**NJIT)",
+                    f"def _{wrapper}_chunk({', '.join(params)}):",
+                    f"    return {inner}({', '.join(params)})",
+                    "", "",
+                    "@njit(**PARALLEL)",
+                    f"def {wrapper}({', '.join(['nc'] + params[:-1])}):",
+                    "    counts = np.zeros(nc, dtype=np.int64)",
+                    "    for q in prange(nc):",
+                    f"        counts[q] = _{wrapper}_chunk({', '.join(params[:-1] + ['np.int64(q)'])})",
+                    "    return counts.sum()",
+                ]
+            else:
+                body += ["", "", "@njit(**NJIT)", f"def {wrapper}({', '.join(params)}):", f"    return {inner}({', '.join(params)})"]
+    lines = [
+        f'"""Generated by shockmix.specialise: {label}. Do not edit."""',
+        "",
+        "import numpy as np",
+        "from numba import njit, prange",
+        "",
+        "from shockmix.kernels.options import NJIT, PARALLEL",
+    ]
+    lines += [f"import {module} as {a}" for module, a in modules.items()]
+    return "\n".join(lines + [""] + body) + "\n", set(modules)
+
+
+def _reference_factory(fn: Callable, what: str) -> tuple[str, str]:
+    """(module, attribute) under which the Python function ``fn`` is importable."""
+    module, name = getattr(fn, "__module__", None), getattr(fn, "__name__", None)
+    mod = sys.modules.get(module)
+    if mod is None or getattr(mod, name, None) is not fn:
+        raise PluginError(f"{what} ({fn!r}) must be a module-level function, importable as {module}.{name}")
+    return module, name
+
+
+def specialise(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable, dict]], label: str) -> ModuleType:
+    """The module of the kernels of ``factories = [(prefix, factory, bound)]``: each
+    ``factory`` (a module-level function) is called with the material dispatchers of
+    ``eos_classes`` (one per material, in slot order) for its parameters named like them
+    and with ``bound[name]`` for the others (a numba function as it is, a plugin's factory
+    called with the dispatchers in turn); every kernel of the dict it returns becomes a
+    cached kernel ``<prefix><name>`` of the module. Generated once per installation and
+    combination, loaded from disk afterwards."""
+    if not eos_classes:
+        raise ValueError("at least one material")
+    text, modules = _source(eos_classes, factories, label)
+    key = hashlib.sha256((text + _outside_hash(modules)).encode()).hexdigest()[:20]
+    if key in _LOADED:
+        return _LOADED[key]
+    name = f"shockmix_dispatch_{key}"
+    folder = cache_dir() / "dispatch"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        folder = Path(tempfile.mkdtemp(prefix="shockmix-dispatch-"))
+    path = folder / f"{name}.py"
+    if not path.exists() or path.read_text() != text:
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)  # atomic: concurrent processes write the same text
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _LOADED[key] = module
+    return module

@@ -1,0 +1,150 @@
+"""The heterogeneous engine: kernels specialised to a scene's plugins and cached on disk,
+no material cap, results independent of the thread count, no stale cache after an edit."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import shockmix
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def eight_gases(cells=64, boundary="periodic"):
+    """Eight stiffened and ideal gases side by side, each cell mixing two neighbours."""
+    materials = {f"g{m}": ({"eos": "ideal_gas", "gamma": 1.3 + 0.05 * m} if m % 2 else {"eos": "stiffened_gas", "gamma": 4.4, "p_inf": 1e7 * m})
+                 for m in range(8)}
+    initial = [{"material": "g0", "rho": 1000.0, "p": 2e5}]
+    for m in range(8):
+        rho = 1.2 + m if m % 2 else 1000.0
+        rho_next = 1.2 + m + 1 if (m + 1) % 2 else 1000.0
+        lo, hi = m / 8, (m + 1) / 8
+        initial.append({"constituents": [{"material": f"g{m}", "alpha": 0.6, "rho": rho}, {"material": f"g{(m + 1) % 8}", "alpha": 0.4, "rho": rho_next}],
+                        "velocity": [10.0 * (-1) ** m], "p": 1e5 * (1 + m), "region": {"box": {"lower": [lo], "upper": [hi]}}})
+    return {
+        "grid": {"cells": [cells], "lower": [0.0], "upper": [1.0]},
+        "materials": materials,
+        "initial": initial,
+        "boundaries": {"x": [boundary, boundary]},
+        "numerics": {"artificial_viscosity": {"a": 0.9, "b": 0.5}},
+        "run": {"t_end": 1.0, "max_steps": 40},
+    }
+
+
+def test_eight_materials_run_and_conserve():
+    sim = shockmix.Simulation(shockmix.load_scene(eight_gases()))
+    assert sim.mixture.nm == 8
+    result = sim.run()
+    d = result.diagnostics
+    c = d["closure"]
+    mass_drift = abs(d["mass"][-1] - d["initial"]["mass"]) / d["initial"]["mass"]
+    energy_drift = abs(d["energy"][-1] - d["initial"]["energy"]) / d["initial"]["energy"]
+    constituents = np.abs(d["constituent_mass"][-1] - d["initial"]["constituent_mass"]).max() / d["initial"]["mass"]
+    print(f"\n8 materials, {result.steps} steps: mass drift {mass_drift:.1e}, energy drift {energy_drift:.1e}, constituent masses {constituents:.1e}, "
+          f"worst mismatch {c['mismatch'].max():.1e}, unconverged {c['unconverged'].sum()}, failed {c['failed'].sum()}")
+    assert result.steps == 40
+    assert mass_drift <= 1e-13 and energy_drift <= 1e-12 and constituents <= 1e-13
+    assert c["mixed_cells"].min() >= 32 and c["unconverged"].sum() == 0 and c["failed"].sum() == 0
+    assert c["mismatch"].max() <= 1e-8
+
+
+def _run_child(code: str, env: dict) -> dict:
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], env=env, check=True, capture_output=True, text=True, cwd=ROOT)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+THREADED_RUN = """
+import json, sys
+import numpy as np
+import shockmix, shockmix.simulation as S
+S.SERIAL_CELLS = 0  # thread even this small grid
+sim = shockmix.Simulation(shockmix.load_scene("dupont-cylinder-2d", ["grid.cells=[12, 24]", "run.t_end=2e-6"]))
+sim.run()
+s = sim.state
+P = sim.inclusions.particles
+import hashlib
+h = hashlib.sha256()
+for a in (s.rho, s.W, s.E, s.p, s.c, s.X, P.pos, P.v, P.en, P.frac):
+    h.update(np.ascontiguousarray(a).tobytes())
+print(json.dumps({"sha": h.hexdigest(), "steps": sim.n, "threads": __import__("numba").get_num_threads()}))
+"""
+
+
+def test_one_and_two_threads_are_bit_identical():
+    """The 2D flagship with inclusions and phase change, coarse, to 2 us: every field and
+    every particle array equal bit for bit at 1 and 2 threads."""
+    runs = {n: _run_child(THREADED_RUN, dict(os.environ, NUMBA_NUM_THREADS=str(n))) for n in (1, 2)}
+    print(f"\n1 thread: {runs[1]}\n2 threads: {runs[2]}")
+    assert runs[1]["threads"] == 1 and runs[2]["threads"] == 2
+    assert runs[1]["steps"] == runs[2]["steps"] > 0
+    assert runs[1]["sha"] == runs[2]["sha"]
+
+
+NO_COMPILE = """
+import json
+import numba, shockmix
+sim = shockmix.Simulation(shockmix.load_scene("water-air-shock-tube"))
+for _ in range(3):
+    sim.step()
+misses, hits = 0, 0
+import sys
+for mod in list(sys.modules.values()):
+    for obj in list(vars(mod).values()) if hasattr(mod, "__dict__") else ():
+        stats = getattr(getattr(obj, "stats", None), "cache_misses", None)
+        if isinstance(obj, numba.core.registry.CPUDispatcher) and stats is not None and obj._cache.__class__.__name__ != "NullCache":
+            misses += sum(obj.stats.cache_misses.values())
+            hits += sum(obj.stats.cache_hits.values())
+print(json.dumps({"misses": misses, "hits": hits, "generated": sim.mixture.compiled.__name__}))
+"""
+
+
+def test_a_second_process_compiles_nothing():
+    """Two processes build and step the water-air scene: the second loads every kernel it
+    runs (the core's and the generated mixture kernels) from the disk cache."""
+    env = dict(os.environ)
+    first = _run_child(NO_COMPILE, env)
+    second = _run_child(NO_COMPILE, env)
+    print(f"\nfirst process: {first}\nsecond process: {second}")
+    assert second["generated"] == first["generated"]
+    assert second["misses"] == 0 and second["hits"] >= 10
+
+
+STALE = """
+import json, sys
+import shockmix
+sys.path.insert(0, sys.argv[1])
+from fakeplug.kernel import k
+print(json.dumps({"value": k(), "hits": sum(k.stats.cache_hits.values())}))
+"""
+
+
+def test_an_edit_to_an_inlined_helper_recompiles(tmp_path):
+    """A cached kernel of a plugin package inlines a helper from another module of it: after
+    the helper is edited, the kernel runs the new helper (numba's own cache would load the
+    stale code, since the kernel's file did not change)."""
+    site = tmp_path / "site"
+    pkg = site / "fakeplug"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "helper.py").write_text("from numba import njit\n\n@njit(inline='always')\ndef h():\n    return 1.0\n")
+    (pkg / "kernel.py").write_text("from numba import njit\nfrom .helper import h\n\n@njit(cache=True)\ndef k():\n    return h() + 1.0\n")
+    info = site / "fakeplug-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fakeplug\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[shockmix]\nfakeplug = fakeplug\n")
+    env = dict(os.environ, SHOCKMIX_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(site))
+    code = textwrap.dedent(STALE)
+    run = lambda: json.loads(subprocess.run([sys.executable, "-c", code, str(site)], env=env, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])  # noqa: E731
+    first, second = run(), run()
+    (pkg / "helper.py").write_text("from numba import njit\n\n@njit(inline='always')\ndef h():\n    return 5.0\n")
+    third = run()
+    print(f"\nbefore the edit: {first}, {second}; after: {third}")
+    assert first["value"] == second["value"] == 2.0 and second["hits"] == 1
+    assert third["value"] == 6.0
