@@ -1,4 +1,30 @@
-"""Exceptions raised by shockmix, with the CLI exit code each one maps to."""
+"""Exceptions raised by shockmix, with the CLI exit code each one maps to, and the
+phrases of their messages (the value given, the nearest known name)."""
+
+import difflib
+from typing import Any, Iterable
+
+#: longest rendering of a value given in a message [characters]
+VALUE_CHARS = 80
+
+
+def did_you_mean(word: Any, known: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` for the known name closest to ``word``, or ``""``."""
+    match = difflib.get_close_matches(str(word), [str(k) for k in known], n=1, cutoff=0.6)
+    return f"; did you mean {match[0]!r}?" if match else ""
+
+
+def one_of(word: Any, known: Iterable[str]) -> str:
+    """``"'x' is not one of 'a', 'b'; did you mean 'a'?"``."""
+    known = list(known)
+    return f"{word!r} is not one of {', '.join(repr(k) for k in known)}{did_you_mean(word, known)}"
+
+
+def shown(value: Any) -> str:
+    """``value`` as a message shows it (its repr, shortened to :data:`VALUE_CHARS`)."""
+    text = repr(value)
+    return text if len(text) <= VALUE_CHARS else text[: VALUE_CHARS - 3] + "..."
+
 
 
 class ShockmixError(Exception):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -14,19 +15,44 @@ from pydantic import TypeAdapter, ValidationError
 
 from shockmix.schemas import build_scene_model, eos_config_type
 
-from .errors import SceneError
+from .errors import SceneError, did_you_mean, shown
+from .input_errors import validation_error
 from .registry import Registry, default_registry
+
+
+class SceneLoader(yaml.SafeLoader):
+    """YAML with YAML 1.2 floats: ``1e-9`` is a number (PyYAML's 1.1 rules want ``1.0e-9``)."""
+
+
+SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789")
+)
+
+
+def read_yaml(text: str):
+    """The value of a YAML document (a scene file, or the value of an override)."""
+    return yaml.load(text, Loader=SceneLoader)
+
+
+def _parse_failure(path: Path, err: Exception) -> str:
+    """Where and why a scene file does not parse: ``line L, column C: problem``."""
+    mark = getattr(err, "problem_mark", None)
+    if mark is not None:
+        return f"cannot parse {path}: line {mark.line + 1}, column {mark.column + 1}: {err.problem}"
+    if isinstance(err, json.JSONDecodeError):
+        return f"cannot parse {path}: line {err.lineno}, column {err.colno}: {err.msg}"
+    return f"cannot parse {path}: {err}"
 
 
 def read_scene_file(path: Path) -> dict:
     """The raw mapping of a ``.yaml``/``.yml``/``.json`` scene file."""
     text = path.read_text()
     try:
-        data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
+        data = json.loads(text) if path.suffix == ".json" else read_yaml(text)
     except (yaml.YAMLError, json.JSONDecodeError) as err:
-        raise SceneError(f"cannot parse {path}: {err}") from None
+        raise SceneError(_parse_failure(path, err)) from None
     if not isinstance(data, dict):
-        raise SceneError(f"{path} does not hold a mapping of scene keys")
+        raise SceneError(f"{path} does not hold a mapping of scene keys; got {type(data).__name__} {data!r:.60}")
     return data
 
 
@@ -40,7 +66,10 @@ def raw_scene(source: str | Path | Mapping, registry: Registry) -> dict:
     name = str(source)
     if name in registry.scenes:
         return copy.deepcopy(registry.scenes[name].load())
-    raise SceneError(f"{name!r} is neither a scene file nor a built-in scene; built-in scenes: {', '.join(registry.scenes)}")
+    raise SceneError(
+        f"{name!r} is neither a scene file nor a built-in scene{did_you_mean(name, registry.scenes)}"
+        f" (built-in scenes: {', '.join(registry.scenes)})"
+    )
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -48,18 +77,17 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise SceneError(f"override {text!r} is not of the form dotted.key=value")
-    return key.split("."), yaml.safe_load(value)
+    return key.split("."), read_yaml(value)
 
 
 def apply_override(data: dict, path: list[str], value: Any) -> None:
     """Set ``data[path]`` in place; list entries are addressed by index."""
     node = data
     for depth, part in enumerate(path[:-1]):
-        key = int(part) if isinstance(node, list) else part
         try:
-            node = node[key] if isinstance(node, list) else node.setdefault(key, {})
-        except (IndexError, TypeError, AttributeError):
-            raise SceneError("no such key to override", ".".join(path[: depth + 1])) from None
+            node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+        except (IndexError, TypeError, ValueError, AttributeError):
+            raise SceneError(f"no such key to override (it holds {shown(node)})", ".".join(path[: depth + 1])) from None
     last = path[-1]
     try:
         if isinstance(node, list):
@@ -67,28 +95,7 @@ def apply_override(data: dict, path: list[str], value: Any) -> None:
         else:
             node[last] = value
     except (IndexError, ValueError, TypeError):
-        raise SceneError("no such key to override", ".".join(path)) from None
-
-
-def _dotted(loc: Iterable, tags: Iterable[str], tag_at: int) -> str:
-    """Dotted key of a pydantic error location, without the EOS union tag that pydantic
-    inserts at position ``tag_at`` (2 in a scene: ``materials.<name>.<tag>``)."""
-    parts = [str(p) for p in loc]
-    if len(parts) > tag_at and parts[tag_at] in tags and (tag_at == 0 or parts[0] == "materials"):
-        del parts[tag_at]
-    return ".".join(parts)
-
-
-def scene_error(err: ValidationError, registry: Registry, tag_at: int = 2) -> SceneError:
-    """``err`` as a :class:`SceneError` keyed by its first error; the others follow in the message."""
-    found = []
-    for item in err.errors():
-        cause = item.get("ctx", {}).get("error")
-        key = getattr(cause, "key", None) or _dotted(item["loc"], registry.eos, tag_at) or None
-        found.append((key, str(cause) if cause is not None else item["msg"]))
-    key, message = found[0]
-    message += "".join(f"\n  {k or '<scene>'}: {m}" for k, m in found[1:])
-    return SceneError(message, key)
+        raise SceneError(f"no such key to override (it holds {shown(node)})", ".".join(path)) from None
 
 
 def load_scene(source: str | Path | Mapping, overrides: Iterable[str] = (), registry: Registry | None = None, **values):
@@ -103,18 +110,20 @@ def load_scene(source: str | Path | Mapping, overrides: Iterable[str] = (), regi
         apply_override(data, *parse_override(text))
     for key, value in values.items():
         apply_override(data, key.split("__"), value)
+    model = build_scene_model(registry)
     try:
-        return build_scene_model(registry).model_validate(data)
+        return model.model_validate(data)
     except ValidationError as err:
-        raise scene_error(err, registry) from None
+        raise validation_error(err, model) from None
 
 
 def eos_config(config: Mapping, registry: Registry):
     """Validate one EOS configuration mapping against the registry's EOS models."""
+    union = eos_config_type(registry)
     try:
-        return TypeAdapter(eos_config_type(registry)).validate_python(dict(config))
+        return TypeAdapter(union).validate_python(dict(config))
     except ValidationError as err:
-        raise scene_error(err, registry, tag_at=0) from None
+        raise validation_error(err, union) from None
 
 
 def scene_json_schema(registry: Registry) -> str:

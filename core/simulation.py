@@ -211,7 +211,12 @@ class Simulation:
         e = self.eos.internal_energy(entry.rho, entry.p)
         c = self.eos.sound_speed(entry.rho, e)
         if not (np.isfinite(e) and np.isfinite(c)):
-            raise SceneError(f"rho = {entry.rho}, p = {entry.p} is not an admissible state of {self.material!r}", f"initial.{i}")
+            b = self.eos.bounds
+            raise SceneError(
+                f"rho = {entry.rho} kg/m^3, p = {entry.p} Pa is not an admissible state of {self.material!r} "
+                f"(eos {self.eos.name}: rho in ({b.rho[0]:.6g}, {b.rho[1]:.6g}] kg/m^3, e in [{b.e[0]:.6g}, {b.e[1]:.6g}] J/kg)",
+                f"initial.{i}",
+            )
 
     def _refresh(self, s: State, error=NumericalFailure):
         """Ghost cells, internal energy, EOS, and each stage's ``refresh(sim, state)`` (a

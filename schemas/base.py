@@ -3,6 +3,15 @@
 from pydantic import BaseModel, ConfigDict
 
 
+class KeyedValueError(ValueError):
+    """A cross-check failure that knows the dotted key it is about: the full key from the
+    scene's root, or with ``relative`` the key below the model that raised it."""
+
+    def __init__(self, key: str, message: str, relative: bool = False):
+        self.key, self.relative = key, relative
+        super().__init__(message)
+
+
 class StrictModel(BaseModel):
     """Unknown keys are errors (a typo must not be silently ignored); instances are frozen."""
 

@@ -6,12 +6,13 @@ cylindrical grids, axis 0 is the radius.
 
 from __future__ import annotations
 
+import math
 from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, model_validator
 
-from .base import StrictModel
+from .base import KeyedValueError, StrictModel
 
 Axis = Literal["x", "y", "z"]
 
@@ -22,11 +23,27 @@ class Box(StrictModel):
     lower: list[float]
     upper: list[float]
 
+    @model_validator(mode="after")
+    def _ordered(self):
+        for d, (lo, hi) in enumerate(zip(self.lower, self.upper)):
+            if not hi > lo:
+                raise KeyedValueError(f"upper.{d}", f"{hi} must exceed lower[{d}] = {lo}", relative=True)
+        return self
+
+    def extent(self) -> list[tuple[float, float]]:
+        return list(zip(self.lower, self.upper))
+
     def contains(self, centers: list[np.ndarray]) -> np.ndarray:
         inside = np.ones(np.broadcast_shapes(*(c.shape for c in centers)), dtype=bool)
         for c, lo, hi in zip(centers, self.lower, self.upper):
             inside &= (c >= lo) & (c < hi)
         return inside
+
+
+def _round_extent(center: list[float], radius: float, axis: Optional[Axis]) -> list[tuple[float, float]]:
+    """Per-axis (lower, upper) bounds of a ball or, along ``axis``, an infinite cylinder."""
+    skip = "xyz".index(axis) if axis else -1
+    return [(-math.inf, math.inf) if d == skip else (x0 - radius, x0 + radius) for d, x0 in enumerate(center)]
 
 
 def _distance2(centers: list[np.ndarray], center: list[float], axis: Optional[Axis]) -> np.ndarray:
@@ -41,6 +58,9 @@ class Sphere(StrictModel):
     center: list[float]
     radius: float = Field(gt=0.0, description="[m]")
 
+    def extent(self) -> list[tuple[float, float]]:
+        return _round_extent(self.center, self.radius, None)
+
     def contains(self, centers):
         return _distance2(centers, self.center, None) < self.radius**2
 
@@ -51,6 +71,9 @@ class Cylinder(StrictModel):
     axis: Axis
     center: list[float]
     radius: float = Field(gt=0.0, description="[m]")
+
+    def extent(self) -> list[tuple[float, float]]:
+        return _round_extent(self.center, self.radius, self.axis)
 
     def contains(self, centers):
         return _distance2(centers, self.center, self.axis) < self.radius**2
@@ -69,6 +92,9 @@ class Annulus(StrictModel):
         if self.outer <= self.inner:
             raise ValueError("outer must exceed inner")
         return self
+
+    def extent(self) -> list[tuple[float, float]]:
+        return _round_extent(self.center, self.outer, self.axis)
 
     def contains(self, centers):
         r2 = _distance2(centers, self.center, self.axis)
@@ -97,6 +123,10 @@ class Region(StrictModel):
     @property
     def shape(self):
         return getattr(self, self.kind)
+
+    def extent(self) -> list[tuple[float, float]]:
+        """Per-axis (lower, upper) bounds of the shape [m] (infinite along a cylinder's axis)."""
+        return self.shape.extent()
 
     def vectors(self) -> dict[str, list[float]]:
         """The shape's per-axis vectors by dotted key (``box.lower``), for dimension checks."""

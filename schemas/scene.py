@@ -13,8 +13,9 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import Field, create_model, model_validator
 
-from .base import StrictModel
+from .base import KeyedValueError, StrictModel
 from .regions import Region
+from shockmix.errors import did_you_mean
 
 Geometry = Literal["cartesian", "cylindrical", "axisymmetric"]
 #: number of grid axes of each curvilinear geometry (axis 0 is the radius r; axisymmetric: (r, z))
@@ -23,6 +24,10 @@ BoundaryKind = Literal["transmissive", "reflective", "periodic"]
 FieldName = Literal["rho", "u", "v", "w", "p", "e", "E", "T", "c", "alpha", "Y", "mass"]
 AXES = ("x", "y", "z")
 VELOCITY_FIELDS = ("u", "v", "w")
+
+
+def unknown_material(name: str, materials) -> str:
+    return f"unknown material {name!r}; the scene defines {sorted(materials)}{did_you_mean(name, materials)}"
 
 
 class GridConfig(StrictModel):
@@ -40,10 +45,10 @@ class GridConfig(StrictModel):
         n = len(self.cells)
         for key in ("lower", "upper"):
             if len(getattr(self, key)) != n:
-                raise ValueError(f"{key} needs {n} entries, one per axis of cells")
+                raise KeyedValueError(f"grid.{key}", f"needs {n} entries, one per axis of cells = {self.cells}; got {getattr(self, key)}")
         for d, (lo, hi) in enumerate(zip(self.lower, self.upper)):
-            if not hi > lo:
-                raise ValueError(f"upper[{d}] = {hi} must exceed lower[{d}] = {lo}")
+            if not (hi > lo and math.isfinite(hi - lo)):
+                raise KeyedValueError(f"grid.upper.{d}", f"{hi} must exceed lower[{d}] = {lo} (and both be finite)")
         axes = CURVILINEAR_AXES.get(self.geometry)
         if axes is not None:
             if n != axes:
@@ -185,6 +190,21 @@ class SceneBase(StrictModel):
                 raise KeyedValueError("boundaries.x", f"the lower r side of a {grid.geometry} grid at r = 0 is the axis: it must be reflective, got {sides[0]!r}")
         return self
 
+    def _check_region(self, region: Optional[Region], key: str) -> None:
+        """A region has one entry per grid axis in each vector and overlaps the domain."""
+        if region is None:
+            return
+        n, grid = self.ndim, self.grid
+        for name, vec in region.vectors().items():
+            if len(vec) != n:
+                raise KeyedValueError(f"{key}.{name}", f"needs {n} entries, one per axis of the {n}D grid; got {vec}")
+        for d, (lo, hi) in enumerate(region.extent()):
+            if not (lo < grid.upper[d] and hi > grid.lower[d]):
+                raise KeyedValueError(
+                    f"{key}.{region.kind}",
+                    f"the region lies outside the domain: it spans [{lo}, {hi}] along axis {AXES[d]}, the grid [{grid.lower[d]}, {grid.upper[d]}]",
+                )
+
     @model_validator(mode="after")
     def _cross_references(self):
         n = self.ndim
@@ -201,20 +221,14 @@ class SceneBase(StrictModel):
             for j, name in enumerate(names):
                 if name not in self.materials:
                     key = f"initial.{i}.material" if entry.material else f"initial.{i}.constituents.{j}.material"
-                    raise KeyedValueError(key, f"unknown material {name!r}; the scene defines {sorted(self.materials)}")
+                    raise KeyedValueError(key, unknown_material(name, self.materials))
             if entry.velocity is not None and len(entry.velocity) != n:
-                raise KeyedValueError(f"initial.{i}.velocity", f"needs {n} entries, one per axis")
-            if entry.region is not None:
-                for key, vec in entry.region.vectors().items():
-                    if len(vec) != n:
-                        raise KeyedValueError(f"initial.{i}.region.{key}", f"needs {n} entries, one per axis")
+                raise KeyedValueError(f"initial.{i}.velocity", f"needs {n} entries, one per axis of the {n}D grid; got {entry.velocity}")
+            self._check_region(entry.region, f"initial.{i}.region")
         for i, inc in enumerate(self.inclusions):
             if inc.material not in self.materials:
-                raise KeyedValueError(f"inclusions.{i}.material", f"unknown material {inc.material!r}; the scene defines {sorted(self.materials)}")
-            if inc.region is not None:
-                for key, vec in inc.region.vectors().items():
-                    if len(vec) != n:
-                        raise KeyedValueError(f"inclusions.{i}.region.{key}", f"needs {n} entries, one per axis")
+                raise KeyedValueError(f"inclusions.{i}.material", unknown_material(inc.material, self.materials))
+            self._check_region(inc.region, f"inclusions.{i}.region")
         for name in self.output.fields:
             if name in VELOCITY_FIELDS and VELOCITY_FIELDS.index(name) >= n:
                 raise KeyedValueError("output.fields", f"{name!r} is not a velocity component of a {n}D grid")
@@ -234,14 +248,6 @@ class SceneBase(StrictModel):
             if not 0.0 < t < self.run.t_end:
                 raise KeyedValueError(f"output.times.{k}", f"{t} is not inside (0, t_end = {self.run.t_end})")
         return self
-
-
-class KeyedValueError(ValueError):
-    """A cross-check failure that knows the dotted key it is about."""
-
-    def __init__(self, key: str, message: str):
-        self.key = key
-        super().__init__(message)
 
 
 def tagged_union(models: list, tag: str):

@@ -27,14 +27,14 @@ def cli(tmp_path, capsys, *args, scene=SOD):
 
 
 CASES = [
-    ("materials.gas.eos=gass", "materials.gas", ["ideal_gas", "stiffened_gas"]),
-    ("grid.cellz=[3]", "grid.cellz", ["Extra inputs are not permitted"]),
+    ("materials.gas.eos=gass", "materials.gas.eos", ["ideal_gas", "stiffened_gas"]),
+    ("grid.cellz=[3]", "grid.cellz", ["unknown key"]),
     ("initial.1.rho=-0.5", "initial.1.rho", ["greater than 0"]),
     ("initial.1.p=-0.1", "initial.1.p", ["greater than or equal to 0"]),
     ("grid.cells=[0]", "grid.cells.0", ["greater than 0"]),
     ("run.t_end=0", "run.t_end", ["greater than 0"]),
     ("materials.gas.gamma=0.9", "materials.gas.gamma", ["greater than 1"]),
-    ("materials.gas.p_inf=1.0", "materials.gas.p_inf", ["Extra inputs"]),
+    ("materials.gas.p_inf=1.0", "materials.gas.p_inf", ["unknown key"]),
     ("initial.1.material=air", "initial.1.material", ["unknown material 'air'"]),
     ("boundaries.y=[reflective,reflective]", "boundaries.y", ["no axis y"]),
     ("output.fields=[rho,v]", "output.fields", ["'v' is not a velocity component"]),

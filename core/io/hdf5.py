@@ -41,6 +41,20 @@ def version() -> str:
     except PackageNotFoundError:
         return "unknown"
 
+def writable(path: Path, force: bool) -> Path:
+    """``path`` if a run file may be created there, else a :class:`SceneError` saying why."""
+    given = repr(str(path))
+    if path.suffix == ".xdmf":
+        raise SceneError(f"{given} ends in .xdmf, the name of the run file's ParaView sidecar; use .h5", "output.path")
+    if path.is_dir():
+        raise SceneError(f"{given} is a directory; give a file name, e.g. {str(path / 'run.h5')!r}", "output.path")
+    if not path.parent.is_dir():
+        raise SceneError(f"the folder of {given}, {str(path.parent)!r}, does not exist", "output.path")
+    if path.exists() and not force:
+        raise SceneError(f"{given} exists; pass --force to overwrite it, or choose another path", "output.path")
+    return path
+
+
 #: run keys that may differ between a stored run and its continuation
 RESUMABLE_KEYS = ("t_end", "max_steps")
 
@@ -53,10 +67,11 @@ class RunFile:
 
     @classmethod
     def create(cls, path, sim, *, force: bool = False) -> "RunFile":
-        path = Path(path)
-        if path.exists() and not force:
-            raise SceneError(f"{path} exists; pass --force to overwrite it, or choose another path", "output.path")
-        h5 = h5py.File(path, "w")
+        path = writable(Path(path), force)
+        try:
+            h5 = h5py.File(path, "w")
+        except OSError as err:
+            raise SceneError(f"cannot write {str(path)!r}: {err}", "output.path") from None
         h5.attrs["shockmix_version"] = version()
         h5.attrs["scene"] = sim.scene.model_dump_json()
         h5.attrs["plugins"] = json.dumps([dict(zip(("name", "kind", "package", "version"), r)) for r in sim.registry.rows()])
