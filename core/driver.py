@@ -1,33 +1,43 @@
 """Running a simulation with output: snapshots at the initial state, at
-``output.times`` and at the end; the last good state is written before a numerical
-failure or an interrupt propagates."""
+``output.times`` and at the end, each flushed to disk with its checkpoint; the last good
+state is written before a numerical failure or an interrupt (SIGINT or SIGTERM, taken
+between steps) propagates."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from .io.hdf5 import RunFile
+from .signals import stop_between_steps
 from .simulation import Result, Simulation
 
 
 def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = False, resume: bool = False) -> Result:
     """Run ``sim`` to its end, writing ``path`` (HDF5) when given."""
-    if path is None:
-        return sim.run()
-    run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
+    run_file = None
+    if path is not None:
+        run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
     last_written = None if resume else sim.n
-    try:
-        if not resume:
-            run_file.write_snapshot(sim)
-        times = set(sim.scene.output.times)
-        with sim.threads():
-            while sim.proceed:
-                sim.step()
-                if sim.t in times:
+    consistent = True  # False when a second signal cut a step or a write short: the file keeps its last snapshot
+    with stop_between_steps() as stop:
+        try:
+            if run_file is not None and not resume:
+                run_file.write_snapshot(sim)
+            times = set(sim.scene.output.times)
+            with sim.threads():
+                while sim.proceed:
+                    try:
+                        sim.step()
+                        if run_file is not None and sim.t in times:
+                            run_file.write_snapshot(sim)
+                            last_written = sim.n
+                    except KeyboardInterrupt:
+                        consistent = False
+                        raise
+                    stop.check()
+        finally:
+            if run_file is not None:
+                if consistent and last_written != sim.n:
                     run_file.write_snapshot(sim)
-                    last_written = sim.n
-    finally:
-        if last_written != sim.n:
-            run_file.write_snapshot(sim)
-        run_file.close(sim)
+                run_file.close(sim)
     return sim.result()

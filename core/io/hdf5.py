@@ -4,6 +4,7 @@ Layout::
 
     /                      attrs: shockmix_version, scene (JSON), plugins (JSON)
     /grid/x, /grid/y, /grid/z       cell centres [m]
+    /grid/nodes            node coordinates [m] of the XDMF sidecar (:func:`~shockmix.io.xdmf.node_coordinates`)
     /snapshots/NNNN        attrs: time [s], step, mass [kg], momentum [kg m/s] (per axis), energy [J]
         rho, u, ..., T     one dataset per requested field, shaped like the grid
         alpha/<material>   volume fraction per constituent (output field ``alpha``; likewise
@@ -16,8 +17,10 @@ Layout::
     /diagnostics           time, dt, mass, momentum, energy per accepted step; probes
                            (steps x probes x fields, attrs names, fields) with output.probes
 
-``0000`` is the initial state and the last snapshot the final one. Next to ``run.h5``
-an XDMF file ``run.xdmf`` lets ParaView open the snapshots.
+``0000`` is the initial state and the last snapshot the final one. Each snapshot is
+flushed to disk with its checkpoint (a run killed between snapshots leaves a readable
+file holding every snapshot so far, resumable with ``--resume``). Next to ``run.h5`` an
+XDMF file ``run.xdmf``, rewritten after each snapshot, lets ParaView open the snapshots.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 
 from ..errors import SceneError
 from ..simulation import PROBE_FIELDS
-from .xdmf import write_xdmf
+from .xdmf import node_coordinates, write_xdmf
 
 
 def version() -> str:
@@ -55,6 +58,9 @@ def writable(path: Path, force: bool) -> Path:
     return path
 
 
+#: groups of the latest checkpoint, and the suffix of their successors while being written
+CHECKPOINT, DIAGNOSTICS, NEW = "checkpoint", "diagnostics", ".new"
+
 #: run keys that may differ between a stored run and its continuation
 RESUMABLE_KEYS = ("t_end", "max_steps")
 
@@ -78,6 +84,7 @@ class RunFile:
         grid = h5.create_group("grid")
         for axis, x in zip("xyz", sim.grid.centers):
             grid[axis] = x
+        grid["nodes"] = node_coordinates(sim.grid)
         h5.create_group("snapshots")
         out = sim.scene.output
         return cls(path, h5, out.fields, out.precision)
@@ -89,7 +96,10 @@ class RunFile:
         path = Path(path)
         if not path.is_file():
             raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
-        h5 = h5py.File(path, "a")
+        try:
+            h5 = h5py.File(path, "a")
+        except OSError as err:
+            raise SceneError(f"cannot open {str(path)!r} to resume: {err}", "output.path") from None
         stored = json.loads(h5.attrs["scene"])
         given = json.loads(sim.scene.model_dump_json())
         for scene in (stored, given):
@@ -101,10 +111,15 @@ class RunFile:
         if "checkpoint" not in h5:
             h5.close()
             raise SceneError(f"{path} holds no checkpoint", "output.path")
+        for name in (CHECKPOINT, DIAGNOSTICS):  # a successor a killed run left half written
+            if name + NEW in h5:
+                del h5[name + NEW]
         ck = h5["checkpoint"]
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
         sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
         run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
+        if "nodes" not in h5["grid"]:  # a file written before the XDMF sidecar used node coordinates
+            h5["grid"]["nodes"] = node_coordinates(sim.grid)
         for name in list(h5["snapshots"]):
             if int(name) >= int(ck.attrs["snapshot"]):
                 del h5["snapshots"][name]
@@ -115,6 +130,8 @@ class RunFile:
         return len(self.h5["snapshots"])
 
     def write_snapshot(self, sim) -> None:
+        """Append a snapshot of the accepted state, replace the checkpoint, flush, and
+        rewrite the XDMF sidecar: a killed run leaves every snapshot written so far."""
         group = self.h5["snapshots"].create_group(f"{self.n_snapshots:04d}")
         totals = sim.totals()
         group.attrs.update(time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
@@ -126,19 +143,20 @@ class RunFile:
                 inc.create_dataset(name, data=data)
             inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
+        write_xdmf(self.path, self.h5)
 
     def write_checkpoint(self, sim) -> None:
-        """Replace /checkpoint and /diagnostics with the current state, then flush."""
-        for name in ("checkpoint", "diagnostics"):
-            if name in self.h5:
-                del self.h5[name]
-        ck = self.h5.create_group("checkpoint")
+        """Replace /checkpoint and /diagnostics with the current state: written beside the
+        previous ones (``<name>.new``) and flushed, then moved into place and flushed again,
+        so that the file on disk holds a complete checkpoint at every moment (space freed
+        by the previous one is reused only after the flush that stops referencing it)."""
+        ck = self.h5.create_group(CHECKPOINT + NEW)
         s, inner = sim.state, sim.grid.interior
         ck["rho"], ck["W"], ck["E"] = s.rho[inner], np.moveaxis(s.W[(*inner, slice(None))], -1, 0), s.E[inner]
         for key, value in sim.checkpoint_extras().items():
             ck[key] = value
         ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots)
-        diag = self.h5.create_group("diagnostics")
+        diag = self.h5.create_group(DIAGNOSTICS + NEW)
         d = sim.diagnostics.as_dict()
         for key in ("time", "dt", "mass", "momentum", "energy"):
             diag[key] = d[key]
@@ -148,7 +166,12 @@ class RunFile:
             diag["probes"].attrs.update(names=json.dumps([p.name for p in sim.scene.output.probes]), fields=json.dumps(list(PROBE_FIELDS)))
         diag.attrs.update(rejected=d["rejected"], initial=sim.diagnostics.initial)
         self.h5.flush()
+        for name in (CHECKPOINT, DIAGNOSTICS):
+            if name in self.h5:
+                del self.h5[name]
+            self.h5.move(name + NEW, name)
+        self.h5.flush()
 
     def close(self, sim) -> None:
-        write_xdmf(self.path, self.h5, sim.grid)
+        write_xdmf(self.path, self.h5)
         self.h5.close()

@@ -1,10 +1,30 @@
-"""XDMF 3 sidecar describing the snapshots of a run file as a temporal collection of
-co-rectilinear grids with cell-centred attributes (ParaView opens it with the
-"XDMF Reader"). Axes are listed in the file's array order (x, y, z)."""
+"""XDMF sidecar describing the snapshots of a run file as a temporal collection of
+structured grids with cell-centred attributes (ParaView's "XDMF Reader", VTK's
+``vtkXdmfReader``).
+
+XDMF lists array dimensions slowest first and takes the fastest one as VTK's x; the
+run file's fields are C arrays shaped like the grid (x slowest). A co-rectilinear mesh
+would therefore turn x into VTK's z, so the grid is described by its node coordinates
+(``/grid/nodes``, shaped ``(nodes x, [nodes y, [nodes z,]] 2 or 3)``): every cell sits at
+its own x, y, z whatever the index order. 1D grids are one row of square cells
+(y from 0 to dx); 2D grids lie in the plane z = 0. Curvilinear grids are drawn with
+r as x (and z as y).
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+import numpy as np
+
+
+def node_coordinates(grid) -> np.ndarray:
+    """Coordinates of the grid's nodes [m], shaped ``(*node dims, max(ndim, 2))``."""
+    axes = [lo + h * np.arange(n + 1) for lo, h, n in zip(grid.lower, grid.spacing, grid.cells)]
+    if grid.ndim == 1:
+        axes.append(np.array([0.0, grid.spacing[0]]))
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
 
 
 def _fields(group, prefix=""):
@@ -18,39 +38,40 @@ def _fields(group, prefix=""):
             yield from _fields(item, f"{prefix}{key}/")
 
 
-def _grid_xml(h5name: str, name: str, group, dims_nodes: str, origin: str, spacing: str, dims_cells: str) -> str:
+def _dims(shape) -> str:
+    return " ".join(str(n) for n in shape)
+
+
+def _grid_xml(h5name: str, name: str, group, topology: str, nodes) -> str:
     attributes = "".join(
         f'    <Attribute Name="{field}" AttributeType="Scalar" Center="Cell">\n'
-        f'     <DataItem Dimensions="{dims_cells}" NumberType="Float" Precision="{data.dtype.itemsize}" '
+        f'     <DataItem Dimensions="{_dims(data.shape)}" NumberType="Float" Precision="{data.dtype.itemsize}" '
         f'Format="HDF">{h5name}:/snapshots/{name}/{field}</DataItem>\n    </Attribute>\n'
         for field, data in _fields(group)
     )
+    geometry = "XY" if nodes.shape[-1] == 2 else "XYZ"
     return (
         f'   <Grid Name="{name}" GridType="Uniform">\n'
-        f'    <Time Value="{group.attrs["time"]!r}"/>\n'
-        f'    <Topology TopologyType="3DCoRectMesh" Dimensions="{dims_nodes}"/>\n'
-        f'    <Geometry GeometryType="ORIGIN_DXDYDZ">\n'
-        f'     <DataItem Dimensions="3" Format="XML">{origin}</DataItem>\n'
-        f'     <DataItem Dimensions="3" Format="XML">{spacing}</DataItem>\n'
+        f'    <Time Value="{float(group.attrs["time"])!r}"/>\n'
+        f'    <Topology TopologyType="{topology}" Dimensions="{_dims(nodes.shape[:-1])}"/>\n'
+        f'    <Geometry GeometryType="{geometry}">\n'
+        f'     <DataItem Dimensions="{_dims(nodes.shape)}" NumberType="Float" Precision="8" Format="HDF">{h5name}:/grid/nodes</DataItem>\n'
         f"    </Geometry>\n{attributes}   </Grid>\n"
     )
 
 
-def write_xdmf(path: Path, h5, grid) -> Path:
-    """Write ``<path stem>.xdmf`` next to the HDF5 file ``path``."""
-    cells = grid.cells3
-    lower = list(grid.lower) + [0.0] * (3 - grid.ndim)
-    dims_cells = " ".join(str(n) for n in cells)
-    dims_nodes = " ".join(str(n + 1) for n in cells)
-    origin = " ".join(repr(x) for x in lower)
-    spacing = " ".join(repr(h) for h in grid.spacing3)
-    grids = "".join(
-        _grid_xml(path.name, name, group, dims_nodes, origin, spacing, dims_cells) for name, group in h5["snapshots"].items()
-    )
+def write_xdmf(path: Path, h5) -> Path:
+    """Write ``<path stem>.xdmf`` next to the HDF5 file ``path`` (whose ``/grid/nodes`` holds
+    :func:`node_coordinates`), replacing any previous one atomically."""
+    nodes = h5["grid/nodes"]
+    topology = f"{nodes.ndim - 1}DSMesh"
+    grids = "".join(_grid_xml(path.name, name, group, topology, nodes) for name, group in h5["snapshots"].items())
     text = (
         '<?xml version="1.0" ?>\n<Xdmf Version="3.0">\n <Domain>\n'
         f'  <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n{grids}  </Grid>\n </Domain>\n</Xdmf>\n'
     )
     out = path.with_suffix(".xdmf")
-    out.write_text(text)
+    partial = out.with_name(out.name + ".partial")
+    partial.write_text(text)
+    os.replace(partial, out)
     return out
