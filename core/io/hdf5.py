@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import SceneError
 from ..simulation import PROBE_FIELDS
-from .xdmf import node_coordinates, write_xdmf
+from .xdmf import node_coordinates, snapshot_xml, write_xdmf
 
 
 def version() -> str:
@@ -70,6 +70,8 @@ class RunFile:
 
     def __init__(self, path: Path, h5: h5py.File, fields, precision):
         self.path, self.h5, self.fields, self.dtype = path, h5, list(fields), np.dtype(precision)
+        #: the XDMF ``<Grid>`` of each snapshot in the file
+        self.xdmf_grids = [snapshot_xml(path.name, group) for group in h5["snapshots"].values()]
 
     @classmethod
     def create(cls, path, sim, *, force: bool = False) -> "RunFile":
@@ -117,13 +119,12 @@ class RunFile:
         ck = h5["checkpoint"]
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
         sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
-        run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
         if "nodes" not in h5["grid"]:  # a file written before the XDMF sidecar used node coordinates
             h5["grid"]["nodes"] = node_coordinates(sim.grid)
         for name in list(h5["snapshots"]):
             if int(name) >= int(ck.attrs["snapshot"]):
                 del h5["snapshots"][name]
-        return run
+        return cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
 
     @property
     def n_snapshots(self) -> int:
@@ -143,7 +144,8 @@ class RunFile:
                 inc.create_dataset(name, data=data)
             inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
-        write_xdmf(self.path, self.h5)
+        self.xdmf_grids.append(snapshot_xml(self.path.name, group))
+        write_xdmf(self.path, self.xdmf_grids)
 
     def write_checkpoint(self, sim) -> None:
         """Replace /checkpoint and /diagnostics with the current state: written beside the
@@ -173,5 +175,5 @@ class RunFile:
         self.h5.flush()
 
     def close(self, sim) -> None:
-        write_xdmf(self.path, self.h5)
+        write_xdmf(self.path, self.xdmf_grids)
         self.h5.close()

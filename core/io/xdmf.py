@@ -42,7 +42,10 @@ def _dims(shape) -> str:
     return " ".join(str(n) for n in shape)
 
 
-def _grid_xml(h5name: str, name: str, group, topology: str, nodes) -> str:
+def snapshot_xml(h5name: str, group) -> str:
+    """The ``<Grid>`` element of the snapshot ``group`` of the run file named ``h5name``
+    (whose ``/grid/nodes`` holds :func:`node_coordinates`)."""
+    name, nodes = group.name.rpartition("/")[2], group.file["grid/nodes"]
     attributes = "".join(
         f'    <Attribute Name="{field}" AttributeType="Scalar" Center="Cell">\n'
         f'     <DataItem Dimensions="{_dims(data.shape)}" NumberType="Float" Precision="{data.dtype.itemsize}" '
@@ -53,22 +56,19 @@ def _grid_xml(h5name: str, name: str, group, topology: str, nodes) -> str:
     return (
         f'   <Grid Name="{name}" GridType="Uniform">\n'
         f'    <Time Value="{float(group.attrs["time"])!r}"/>\n'
-        f'    <Topology TopologyType="{topology}" Dimensions="{_dims(nodes.shape[:-1])}"/>\n'
+        f'    <Topology TopologyType="{nodes.ndim - 1}DSMesh" Dimensions="{_dims(nodes.shape[:-1])}"/>\n'
         f'    <Geometry GeometryType="{geometry}">\n'
         f'     <DataItem Dimensions="{_dims(nodes.shape)}" NumberType="Float" Precision="8" Format="HDF">{h5name}:/grid/nodes</DataItem>\n'
         f"    </Geometry>\n{attributes}   </Grid>\n"
     )
 
 
-def write_xdmf(path: Path, h5) -> Path:
-    """Write ``<path stem>.xdmf`` next to the HDF5 file ``path`` (whose ``/grid/nodes`` holds
-    :func:`node_coordinates`), replacing any previous one atomically."""
-    nodes = h5["grid/nodes"]
-    topology = f"{nodes.ndim - 1}DSMesh"
-    grids = "".join(_grid_xml(path.name, name, group, topology, nodes) for name, group in h5["snapshots"].items())
+def write_xdmf(path: Path, grids: list[str]) -> Path:
+    """Write ``<path stem>.xdmf`` next to the HDF5 file ``path``: the temporal collection of
+    the snapshots' ``grids`` (:func:`snapshot_xml`), replacing any previous file atomically."""
     text = (
         '<?xml version="1.0" ?>\n<Xdmf Version="3.0">\n <Domain>\n'
-        f'  <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n{grids}  </Grid>\n </Domain>\n</Xdmf>\n'
+        f'  <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n{"".join(grids)}  </Grid>\n </Domain>\n</Xdmf>\n'
     )
     out = path.with_suffix(".xdmf")
     partial = out.with_name(out.name + ".partial")
