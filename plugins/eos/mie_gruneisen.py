@@ -289,7 +289,7 @@ class MieGruneisenConfig(EOSConfig):
     @model_validator(mode="before")
     @classmethod
     def _fill_preset(cls, data):
-        if isinstance(data, dict) and data.get("preset") in PRESETS:
+        if isinstance(data, dict) and isinstance(data.get("preset"), str) and data["preset"] in PRESETS:
             data = dict(data)
             preset = PRESETS[data["preset"]]
             for key, value in preset.items():
