@@ -78,7 +78,7 @@ def _annotated(field):
 
 
 def _fields_at(annotation) -> list[str]:
-    members, tag = _members(annotation) if annotation is not None else ([], None)
+    members = _members(annotation)[0] if annotation is not None else []
     models = [m for m in members if isinstance(m, type) and issubclass(m, BaseModel)]
     return list(models[0].model_fields) if len(models) == 1 else []
 
@@ -87,12 +87,10 @@ def _quoted(text: str) -> list[str]:
     return re.findall(r"'([^']*)'", text)
 
 
-def describe(item: dict, root: type[BaseModel], prefix: list[str] = ()) -> tuple[Optional[str], str]:
-    """(dotted key, message) of one pydantic error ``item`` of a model ``root`` validated
-    at ``prefix`` (the dotted parts above it)."""
+def describe(item: dict, root) -> tuple[Optional[str], str]:
+    """(dotted key, message) of one pydantic error ``item`` of the model (or type) ``root``."""
     kind, ctx, value = item["type"], item.get("ctx", {}), item.get("input")
     parts, _ = locate(root, item["loc"])
-    parts = [*prefix, *parts]
     cause = ctx.get("error")
     if getattr(cause, "key", None):
         key = cause.key if not getattr(cause, "relative", False) else ".".join([*parts, cause.key])
@@ -108,7 +106,7 @@ def describe(item: dict, root: type[BaseModel], prefix: list[str] = ()) -> tuple
         tag = ctx["discriminator"].strip("'")
         key = ".".join([*parts, tag])
         if kind == "union_tag_not_found":
-            return key, f"missing; give one of {ctx.get('expected_tags', '') or _tags(root, item['loc'], tag)}"
+            return key, f"missing; give one of {_tags(root, item['loc'], tag)}"
         return key, one_of(ctx["tag"], _quoted(ctx["expected_tags"]))
     if kind == "literal_error":
         options = _quoted(ctx["expected"])
@@ -130,11 +128,11 @@ def _tags(root, loc, tag) -> str:
 _PRIORITY = {"extra_forbidden": 0, "missing": 2}
 
 
-def validation_error(err: ValidationError, root: type[BaseModel], prefix: Iterable[str] = ()) -> SceneError:
-    """``err`` (from validating ``root``) as a :class:`SceneError` keyed by its first
-    error; the others follow in the message, one per line."""
+def validation_error(err: ValidationError, root) -> SceneError:
+    """``err`` (from validating the model or type ``root``) as a :class:`SceneError` keyed
+    by its first error; the others follow in the message, one per line."""
     items = sorted(err.errors(), key=lambda item: _PRIORITY.get(item["type"], 1))
-    found = [describe(item, root, list(prefix)) for item in items]
+    found = [describe(item, root) for item in items]
     key, message = found[0]
     message += "".join(f"\n  {k or '<scene>'}: {m}" for k, m in found[1:])
     return SceneError(message, key)
