@@ -13,9 +13,11 @@ class KeyedValueError(ValueError):
 
 
 class StrictModel(BaseModel):
-    """Unknown keys are errors (a typo must not be silently ignored); instances are frozen."""
+    """Unknown keys are errors (a typo must not be silently ignored), numbers are finite
+    (nan and inf are refused where given, not found as an inadmissible state later);
+    instances are frozen."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
 
 
 class SourceConfig(StrictModel):
