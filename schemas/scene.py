@@ -62,7 +62,7 @@ class GridConfig(StrictModel):
 class Constituent(StrictModel):
     """One carrier material of a mixed cell: volume fraction and phase density."""
 
-    material: str
+    material: str = Field(min_length=1)
     alpha: float = Field(gt=0.0, le=1.0, description="volume fraction [-]")
     rho: float = Field(gt=0.0, description="phase density [kg/m^3]")
 
@@ -70,7 +70,7 @@ class Constituent(StrictModel):
 class InitialEntry(StrictModel):
     """A painted part of the initial state: one ``material`` with ``rho``, or ``constituents``."""
 
-    material: Optional[str] = None
+    material: Optional[str] = Field(None, min_length=1)
     rho: Optional[float] = Field(None, gt=0.0, description="density [kg/m^3]")
     constituents: Optional[list[Constituent]] = Field(None, min_length=2)
     velocity: Optional[list[float]] = Field(None, description="[m/s], one entry per axis; zero when absent")
@@ -217,10 +217,10 @@ class SceneBase(StrictModel):
             if sides is not None and ("periodic" in sides) and sides[0] != sides[1]:
                 raise KeyedValueError(f"boundaries.{axis}", "periodic needs both sides periodic")
         for i, entry in enumerate(self.initial):
-            names = [entry.material] if entry.material else [c.material for c in entry.constituents]
+            names = [entry.material] if entry.material is not None else [c.material for c in entry.constituents]
             for j, name in enumerate(names):
                 if name not in self.materials:
-                    key = f"initial.{i}.material" if entry.material else f"initial.{i}.constituents.{j}.material"
+                    key = f"initial.{i}.material" if entry.material is not None else f"initial.{i}.constituents.{j}.material"
                     raise KeyedValueError(key, unknown_material(name, self.materials))
             if entry.velocity is not None and len(entry.velocity) != n:
                 raise KeyedValueError(f"initial.{i}.velocity", f"needs {n} entries, one per axis of the {n}D grid; got {entry.velocity}")

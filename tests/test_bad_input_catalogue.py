@@ -44,6 +44,7 @@ CASES = [
     ("limiter", ["numerics.limiter=minmd"], [], "numerics.limiter", ["'minmd'", "did you mean 'minmod'?"]),
     ("output-field", ["output.fields=[rho, rh]"], [], "output.fields.1", ["'rh' is not one of", "did you mean 'rho'?"]),
     ("material-reference", ["initial.1.material=gass"], [], "initial.1.material", ["unknown material 'gass'", "did you mean 'gas'?"]),
+    ("material-empty", ["initial.1.material=''"], [], "initial.1.material", ["at least 1 character", "got ''"]),
     ("builtin-scene", "sodd", [], None, ["'sodd' is neither a scene file nor a built-in scene", "did you mean 'sod'?"]),
     # unknown keys, with the nearest known key
     ("top-key", ["numerix={order: 1}"], [], "numerix", ["unknown key 'numerix'", "did you mean 'numerics'?"]),
