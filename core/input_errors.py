@@ -132,7 +132,15 @@ def validation_error(err: ValidationError, root) -> SceneError:
     """``err`` (from validating the model or type ``root``) as a :class:`SceneError` keyed
     by its first error; the others follow in the message, one per line."""
     items = sorted(err.errors(), key=lambda item: _PRIORITY.get(item["type"], 1))
-    found = [describe(item, root) for item in items]
+    # required keys missing beside another error of the same mapping (a misspelt key or
+    # preset, whose values would have filled them) are listed on one line
+    blamed = {item["loc"][:-1] for item in items if item["type"] != "missing"}
+    missing = {}
+    for item in items:
+        if item["type"] == "missing" and item["loc"][:-1] in blamed:
+            missing.setdefault(item["loc"][:-1], []).append(str(item["loc"][-1]))
+    found = [describe(item, root) for item in items if not (item["type"] == "missing" and item["loc"][:-1] in blamed)]
+    found += [(".".join(locate(root, loc)[0]), f"also missing {', '.join(names)}") for loc, names in missing.items()]
     key, message = found[0]
     message += "".join(f"\n  {k or '<scene>'}: {m}" for k, m in found[1:])
     return SceneError(message, key)

@@ -26,6 +26,10 @@ AXES = ("x", "y", "z")
 VELOCITY_FIELDS = ("u", "v", "w")
 
 
+def per_axis(n: int) -> str:
+    return "1 entry, one per axis" if n == 1 else f"{n} entries, one per axis"
+
+
 def unknown_material(name: str, materials) -> str:
     return f"unknown material {name!r}; the scene defines {sorted(materials)}{did_you_mean(name, materials)}"
 
@@ -45,7 +49,7 @@ class GridConfig(StrictModel):
         n = len(self.cells)
         for key in ("lower", "upper"):
             if len(getattr(self, key)) != n:
-                raise KeyedValueError(f"grid.{key}", f"needs {n} entries, one per axis of cells = {self.cells}; got {getattr(self, key)}")
+                raise KeyedValueError(f"grid.{key}", f"needs {per_axis(n)} of cells = {self.cells}; got {getattr(self, key)}")
         for d, (lo, hi) in enumerate(zip(self.lower, self.upper)):
             if not (hi > lo and math.isfinite(hi - lo)):
                 raise KeyedValueError(f"grid.upper.{d}", f"{hi} must exceed lower[{d}] = {lo} (and both be finite)")
@@ -197,7 +201,7 @@ class SceneBase(StrictModel):
         n, grid = self.ndim, self.grid
         for name, vec in region.vectors().items():
             if len(vec) != n:
-                raise KeyedValueError(f"{key}.{name}", f"needs {n} entries, one per axis of the {n}D grid; got {vec}")
+                raise KeyedValueError(f"{key}.{name}", f"needs {per_axis(n)} of the {n}D grid; got {vec}")
         for d, (lo, hi) in enumerate(region.extent()):
             if not (lo < grid.upper[d] and hi > grid.lower[d]):
                 raise KeyedValueError(
@@ -223,7 +227,7 @@ class SceneBase(StrictModel):
                     key = f"initial.{i}.material" if entry.material is not None else f"initial.{i}.constituents.{j}.material"
                     raise KeyedValueError(key, unknown_material(name, self.materials))
             if entry.velocity is not None and len(entry.velocity) != n:
-                raise KeyedValueError(f"initial.{i}.velocity", f"needs {n} entries, one per axis of the {n}D grid; got {entry.velocity}")
+                raise KeyedValueError(f"initial.{i}.velocity", f"needs {per_axis(n)} of the {n}D grid; got {entry.velocity}")
             self._check_region(entry.region, f"initial.{i}.region")
         for i, inc in enumerate(self.inclusions):
             if inc.material not in self.materials:
@@ -238,7 +242,7 @@ class SceneBase(StrictModel):
                     raise KeyedValueError(f"materials.{name}.cv", "output field T needs cv for every material")
         for k, probe in enumerate(self.output.probes):
             if len(probe.point) != n:
-                raise KeyedValueError(f"output.probes.{k}.point", f"needs {n} entries, one per axis")
+                raise KeyedValueError(f"output.probes.{k}.point", f"needs {per_axis(n)}; got {probe.point}")
             for d, x in enumerate(probe.point):
                 if not self.grid.lower[d] <= x <= self.grid.upper[d]:
                     raise KeyedValueError(f"output.probes.{k}.point", f"{x} lies outside the grid along axis {d} [{self.grid.lower[d]}, {self.grid.upper[d]}]")

@@ -40,7 +40,7 @@ CASES = [
     ("output.fields=[rho,v]", "output.fields", ["'v' is not a velocity component"]),
     ("output.fields=[T]", "materials.gas.cv", ["needs cv"]),
     ("output.times=[0.5]", "output.times.0", ["not inside"]),
-    ("initial.1.region.box.lower=[0.5,0.0]", "initial.1.region.box.lower", ["needs 1 entries"]),
+    ("initial.1.region.box.lower=[0.5,0.0]", "initial.1.region.box.lower", ["needs 1 entry"]),
 ]
 
 

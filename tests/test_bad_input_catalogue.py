@@ -76,10 +76,10 @@ CASES = [
     ("box-outside", ["initial.1.region.box={lower: [2.0], upper: [3.0]}"], [], "initial.1.region.box", ["outside the domain", "[2.0, 3.0] along axis x", "[0.0, 1.0]"]),
     ("sphere-outside", ["initial.1.region={sphere: {center: [-3.0], radius: 1.0}}"], [], "initial.1.region.sphere", ["outside the domain", "[-4.0, -2.0]"]),
     ("box-inverted", ["initial.1.region.box.lower=[1.5]"], [], "initial.1.region.box.upper.0", ["1.0 must exceed lower[0] = 1.5"]),
-    ("velocity-length", ["initial.0.velocity=[0.0, 0.0]"], [], "initial.0.velocity", ["needs 1 entries", "got [0.0, 0.0]"]),
-    ("lower-length", ["grid.lower=[0.0, 0.0]"], [], "grid.lower", ["needs 1 entries", "got [0.0, 0.0]"]),
+    ("velocity-length", ["initial.0.velocity=[0.0, 0.0]"], [], "initial.0.velocity", ["needs 1 entry", "got [0.0, 0.0]"]),
+    ("lower-length", ["grid.lower=[0.0, 0.0]"], [], "grid.lower", ["needs 1 entry", "got [0.0, 0.0]"]),
     ("cells-vs-upper", ["grid.cells=[8, 8]"], [], "grid.lower", ["needs 2 entries", "cells = [8, 8]", "got [0.0]"]),
-    ("region-length", ["initial.1.region.box.lower=[0.5, 0.2]"], [], "initial.1.region.box.lower", ["needs 1 entries", "got [0.5, 0.2]"]),
+    ("region-length", ["initial.1.region.box.lower=[0.5, 0.2]"], [], "initial.1.region.box.lower", ["needs 1 entry", "got [0.5, 0.2]"]),
     ("boundary-axis", ["boundaries.y=[reflective, reflective]"], [], "boundaries.y", ["no axis y"]),
     ("probe-outside", ["output.probes=[{name: a, point: [2.0]}]"], [], "output.probes.0.point", ["2.0 lies outside the grid"]),
     # output paths
