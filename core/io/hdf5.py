@@ -44,6 +44,7 @@ def version() -> str:
     except PackageNotFoundError:
         return "unknown"
 
+
 def writable(path: Path, force: bool) -> Path:
     """``path`` if a run file may be created there, else a :class:`SceneError` saying why."""
     given = repr(str(path))
