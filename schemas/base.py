@@ -3,10 +3,21 @@
 from pydantic import BaseModel, ConfigDict
 
 
-class StrictModel(BaseModel):
-    """Unknown keys are errors (a typo must not be silently ignored); instances are frozen."""
+class KeyedValueError(ValueError):
+    """A cross-check failure that knows the dotted key it is about: the full key from the
+    scene's root, or with ``relative`` the key below the model that raised it."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    def __init__(self, key: str, message: str, relative: bool = False):
+        self.key, self.relative = key, relative
+        super().__init__(message)
+
+
+class StrictModel(BaseModel):
+    """Unknown keys are errors (a typo must not be silently ignored), numbers are finite
+    (nan and inf are refused where given, not found as an inadmissible state later);
+    instances are frozen."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
 
 
 class SourceConfig(StrictModel):
