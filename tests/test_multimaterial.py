@@ -410,15 +410,15 @@ def test_refused_with_key(change, key, words):
         assert word in str(info.value)
 
 
-def test_too_many_materials_and_repeated_constituents_are_refused():
+def test_seven_materials_build_and_repeated_constituents_are_refused():
+    """No material cap (the engine's dispatch has one branch per material; 8 materials run in
+    tests/test_engine.py); a material named twice in one entry is refused."""
     gases = {f"g{i}": {"eos": "ideal_gas", "gamma": 1.3 + 0.05 * i} for i in range(7)}
     initial = [{"material": "g0", "rho": 1.0, "p": 1.0}] + [
         {"material": f"g{i}", "rho": 1.0, "p": 1.0, "region": {"box": {"lower": [i / 7], "upper": [(i + 1) / 7]}}} for i in range(1, 7)
     ]
     scene = {"grid": {"cells": [10], "lower": [0.0], "upper": [1.0]}, "materials": gases, "initial": initial, "boundaries": {"x": ["reflective", "reflective"]}, "run": {"t_end": 1.0}}
-    with pytest.raises(SceneError, match="at most 6 materials") as info:
-        shockmix.Simulation(shockmix.load_scene(scene))
-    assert info.value.key == "initial"
+    assert shockmix.Simulation(shockmix.load_scene(scene)).mixture.nm == 7
     twice = two_materials()
     twice["initial"][2]["constituents"][1]["material"] = "water"
     with pytest.raises(SceneError, match="once among the constituents"):
