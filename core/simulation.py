@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import time
 from dataclasses import dataclass, field
 
 import numba
@@ -17,6 +18,7 @@ from .errors import NumericalFailure, SceneError, StepRejected
 from .grid import Grid
 from .inclusions import Inclusions
 from .kernels.boundary import BOUNDARY_CODES, TRANSMISSIVE, fill_ghosts
+from .kernels.boundary_flux import boundary_outflow
 from .kernels.fields import internal_energy, max_signal_rate, totals
 from .kernels.muscl import heun_average
 from .kernels.reconstruction import LIMITERS
@@ -24,8 +26,9 @@ from .kernels.transport_fractions import heun_average_fractions
 from .mixture import STAT_KEYS, Mixture, needs_mixture, used_materials
 from .registry import Registry, default_registry
 from .scene import build_eos
-from .stages import compose_stages, fill_state_ghosts
+from .stages import compose_stages, fill_state_ghosts, transported_fields
 from .state import State
+from .summary import Peaks, summarize
 
 FIELDS_3D = ("rho", "p", "e", "E", "c")
 #: grids with fewer cells step on one thread: waking numba's workers for each of the ~10
@@ -59,6 +62,9 @@ class Diagnostics:
     converted: list = field(default_factory=list)
     #: ``output.probes``: per accepted step an array (probes x PROBE_FIELDS)
     probes: list = field(default_factory=list)
+    #: per accepted step the cumulative net outflow through the domain boundary since t = 0
+    #: [mass [kg], momentum per axis [kg m/s], energy [J]] (per radian in curvilinear grids)
+    boundary_flux: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         t = np.array(self.totals).reshape(-1, self.initial.size)
@@ -70,6 +76,7 @@ class Diagnostics:
             "energy": t[:, -1],
             "initial": {"mass": self.initial[0], "momentum": self.initial[1:-1], "energy": self.initial[-1]},
             "rejected": self.rejected,
+            "boundary_flux": np.array(self.boundary_flux, dtype=float).reshape(-1, self.initial.size),
         }
         if self.materials:
             d["materials"] = self.materials
@@ -88,7 +95,8 @@ class Diagnostics:
 @dataclass(frozen=True)
 class Result:
     """Final state of a run: ``fields`` (name -> array shaped like the grid, no ghosts),
-    ``centers`` (cell centres per axis [m]), ``time`` [s], ``steps``, ``diagnostics``."""
+    ``centers`` (cell centres per axis [m]), ``time`` [s], ``steps``, ``diagnostics``, and
+    ``summary`` (:mod:`shockmix.summary`: conservation residual, peaks, yields, anomalies)."""
 
     fields: dict
     centers: list
@@ -96,6 +104,7 @@ class Result:
     steps: int
     diagnostics: dict
     stages: tuple
+    summary: dict = field(default_factory=dict)
 
 
 class Simulation:
@@ -134,6 +143,8 @@ class Simulation:
         self.e_face = np.zeros_like(self.dM) if self.limiter is not None else None
         self.row_scratch = np.zeros((grid.shape[1] + 1) * (grid.shape[2] + 1))
         self._totals = np.zeros(2 + grid.ndim)
+        #: boundary outflow of the step being tried (the mean of its passes at order 2)
+        self.step_outflow = np.zeros(2 + grid.ndim)
         self.stages = compose_stages(self)
         self.serial = math.prod(grid.cells) < SERIAL_CELLS
         #: source stages that raise the signal speed before each CFL estimate
@@ -147,8 +158,13 @@ class Simulation:
         self.t = 0.0
         self.n = 0
         self.dt = math.nan
+        #: wall time spent in :meth:`step` [s]
+        self.wall = 0.0
         self._paint_initial()
         self.diagnostics = self._new_diagnostics()
+        #: peak pressure and temperature of the accepted states
+        self.peaks = Peaks()
+        self.peaks.update(self)
 
     # ----------------------------------------------------------------- set-up
     def _new_diagnostics(self) -> Diagnostics:
@@ -265,6 +281,8 @@ class Simulation:
             d.time, d.dt = list(history["time"][...]), list(history["dt"][...])
             d.totals = list(np.column_stack([history["mass"][...], history["momentum"][...], history["energy"][...]]))
             d.rejected = int(history.attrs["rejected"])
+            flux = history["boundary_flux"][...] if "boundary_flux" in history else np.full((len(d.time), d.initial.size), np.nan)
+            d.boundary_flux = list(flux)
             d.initial = np.asarray(history.attrs["initial"])
             if self.mixture is not None:
                 if "constituent_mass" in history:
@@ -352,10 +370,14 @@ class Simulation:
     def step(self) -> float:
         """Advance one accepted step; returns its dt [s]. Grids below :data:`SERIAL_CELLS`
         cells run on one thread (a loop of steps is cheaper inside :meth:`threads`)."""
-        if not self.serial or numba.get_num_threads() == 1:
-            return self._step()
-        with self.threads():
-            return self._step()
+        start = time.perf_counter()
+        try:
+            if not self.serial or numba.get_num_threads() == 1:
+                return self._step()
+            with self.threads():
+                return self._step()
+        finally:
+            self.wall += time.perf_counter() - start
 
     @contextlib.contextmanager
     def threads(self):
@@ -395,6 +417,7 @@ class Simulation:
         d.time.append(self.t)
         d.dt.append(dt)
         d.totals.append(self.totals())
+        d.boundary_flux.append((d.boundary_flux[-1] if d.boundary_flux else 0.0) + self.step_outflow)
         if self.mixture is not None:
             d.constituent_mass.append(self.mixture.masses(self, self.state))
             d.closure.append(self.mixture.step_stats.row())
@@ -403,6 +426,7 @@ class Simulation:
             d.converted.append(self.inclusions.converted)
         if len(self.probe_cells):
             d.probes.append(self.probe_values())
+        self.peaks.update(self)
         return dt
 
     def probe_values(self) -> np.ndarray:
@@ -419,8 +443,10 @@ class Simulation:
         passes averaged in conserved variables (Heun's SSP-RK2, order 2)."""
         if self.mixture is not None:
             self.mixture.reset_stats()
+        self.step_outflow[:] = 0.0
         for stage in self.stages:
             stage.run(self, dt)
+        self._add_outflow(dt)
         if self.spare is None:
             return
         t0, start, first = self.t, self.state, self.candidate
@@ -428,6 +454,8 @@ class Simulation:
         try:
             for stage in self.stages:
                 stage.run(self, dt)
+            self._add_outflow(dt)
+            self.step_outflow *= 0.5  # Heun: U^{n+1} = U^n - (F_0 + F_1) / 2
         finally:
             self.state, self.candidate = start, first
         try:
@@ -438,6 +466,17 @@ class Simulation:
             self._refresh(first, StepRejected)
         finally:
             self.t = t0
+
+    def _add_outflow(self, dt: float) -> None:
+        """Add the boundary outflow of the pass just run (from ``self.state``) to :attr:`step_outflow`."""
+        s, grid = self.state, self.grid
+        order1 = self.limiter is None
+        Eb = transported_fields(self)[1] if order1 else self.Eb
+        boundary_outflow(
+            s.rho, s.W, s.p, s.c, s.c if s.cf is None else s.cf, self.Wb, Eb, self.dM,
+            self.dM if order1 else self.u_face, self.dM if order1 else self.e_face,
+            *grid.area, grid.ghosts, self.boundary_kinds, dt, self.viscosity, -1 if order1 else self.limiter, self.step_outflow,
+        )
 
     def run(self, observer=None) -> Result:
         """Step to ``t_end`` (or ``max_steps``); ``observer(sim)`` is called after each step."""
@@ -499,11 +538,13 @@ class Simulation:
             names.append("T")
         if self.mixture is not None:
             names += self.field_names(CONSTITUENT_FIELDS)
+        diagnostics = self.diagnostics.as_dict()
         return Result(
             fields={name: self.field(name) for name in names},
             centers=self.grid.centers,
             time=self.t,
             steps=self.n,
-            diagnostics=self.diagnostics.as_dict(),
+            diagnostics=diagnostics,
             stages=tuple(stage.name for stage in self.stages),
+            summary=summarize(self, diagnostics),
         )

@@ -13,8 +13,15 @@ Layout::
                            (product mass fraction [-])
     /checkpoint            the full float64 state (rho, W, E) of the latest snapshot,
                            attrs time, step, snapshot (next index), dt_history, for --resume
-    /diagnostics           time, dt, mass, momentum, energy per accepted step; probes
-                           (steps x probes x fields, attrs names, fields) with output.probes
+    /diagnostics           time, dt, mass, momentum, energy per accepted step; boundary_flux
+                           (steps x [mass, momentum per axis, energy]: cumulative net outflow);
+                           probes (steps x probes x fields, attrs names, fields) with output.probes
+    /summary               the result summary (:mod:`shockmix.summary`): one scalar or vector
+                           dataset per entry, nested groups as in ``result.summary``; attrs
+                           json (the whole summary), axes
+
+Every dataset carries a ``units`` attribute (SI; "1" for dimensionless; extensive
+quantities are per radian in curvilinear grids).
 
 ``0000`` is the initial state and the last snapshot the final one. Next to ``run.h5``
 an XDMF file ``run.xdmf`` lets ParaView open the snapshots.
@@ -30,6 +37,7 @@ import numpy as np
 
 from ..errors import SceneError
 from ..simulation import PROBE_FIELDS
+from ..summary import summarize, unit_of
 from .xdmf import write_xdmf
 
 
@@ -44,6 +52,80 @@ def version() -> str:
 #: run keys that may differ between a stored run and its continuation
 RESUMABLE_KEYS = ("t_end", "max_steps")
 
+#: unit of every dataset the run file holds, by name (the part before "/" for per-material
+#: fields); checkpoint and particle arrays by the same names
+UNITS = {
+    "x": "m", "y": "m", "z": "m", "rho": "kg/m^3", "u": "m/s", "v": "m/s", "w": "m/s", "W": "m/s", "p": "Pa",
+    "e": "J/kg", "E": "J/kg", "T": "K", "c": "m/s", "cf": "m/s", "alpha": "1", "Y": "1", "mass": "kg",
+    "time": "s", "dt": "s", "momentum": "kg m/s", "energy": "J", "boundary_flux": "kg | kg m/s (per axis) | J",
+    "probes": "Pa | kg/m^3 | K (attrs fields)", "constituent_mass": "kg", "initial_constituents": "kg",
+    "closure": "1 (columns: shockmix.mixture.STAT_KEYS)", "inclusions": "1", "converted": "kg",
+    "X": "1 | m^3/kg | J/kg (mixture layout: Y, phi, q per constituent; see shockmix.mixture)",
+    "positions": "m", "volume": "m^3", "material": "1", "phase": "1",
+    "inclusions_pos": "m", "inclusions_mass": "kg", "inclusions_mat": "1", "inclusions_prod": "1", "inclusions_frac": "1",
+    "inclusions_v": "m^3/kg", "inclusions_en": "J/kg", "inclusions_alive": "1",
+}
+
+
+def units_of(name: str) -> str:
+    """The ``units`` attribute of dataset ``name`` (:data:`UNITS`; "unspecified" for a name it lacks)."""
+    return UNITS.get(name.partition("/")[0], "unspecified")
+
+
+def put(group, name: str, data, units: str | None = None):
+    """Create dataset ``name`` in ``group`` with its ``units`` attribute."""
+    ds = group.create_dataset(name, data=data)
+    ds.attrs["units"] = units or units_of(name)
+    return ds
+
+
+def check_output_path(path, *, force: bool = False) -> Path:
+    """Refuse an output ``path`` that exists (without ``force``) or whose folder is missing."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise SceneError(f"{path} exists; pass --force to overwrite it, or choose another path", "output.path")
+    if not path.parent.is_dir():
+        raise SceneError(f"the folder of {path} does not exist; create it or choose another path", "output.path")
+    return path
+
+
+def check_resumable(path, scene) -> None:
+    """Refuse to resume from ``path`` unless it holds a checkpoint of ``scene`` (equal but
+    for :data:`RESUMABLE_KEYS`)."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+    with h5py.File(path, "r") as h5:
+        stored = json.loads(h5.attrs["scene"])
+        has_checkpoint = "checkpoint" in h5
+    given = json.loads(scene.model_dump_json())
+    for data in (stored, given):
+        for key in RESUMABLE_KEYS:
+            data["run"].pop(key)
+    if stored != given:
+        raise SceneError(f"the scene differs from the one stored in {path} (only run.t_end and run.max_steps may change on resume)", "output.path")
+    if not has_checkpoint:
+        raise SceneError(f"{path} holds no checkpoint", "output.path")
+
+
+def write_summary(h5, summary: dict) -> None:
+    """Replace ``/summary`` with ``summary``: nested groups, one dataset per entry with its unit."""
+    if "summary" in h5:
+        del h5["summary"]
+    group = h5.create_group("summary")
+    group.attrs["json"] = json.dumps(summary)
+
+    def fill(g, mapping, keys):
+        for key, value in mapping.items():
+            if isinstance(value, dict):
+                fill(g.create_group(key.replace("/", "_")), value, (*keys, key))
+            elif isinstance(value, list) and value and isinstance(value[0], str):
+                g.attrs[key] = value
+            else:
+                put(g, key, np.asarray(value, dtype=np.int64 if isinstance(value, int) else float), unit_of((*keys, key)))
+
+    fill(group, summary, ())
+
 
 class RunFile:
     """An open HDF5 run file; create with :meth:`create`, reopen with :meth:`resume`."""
@@ -53,16 +135,14 @@ class RunFile:
 
     @classmethod
     def create(cls, path, sim, *, force: bool = False) -> "RunFile":
-        path = Path(path)
-        if path.exists() and not force:
-            raise SceneError(f"{path} exists; pass --force to overwrite it, or choose another path", "output.path")
+        path = check_output_path(path, force=force)
         h5 = h5py.File(path, "w")
         h5.attrs["shockmix_version"] = version()
         h5.attrs["scene"] = sim.scene.model_dump_json()
         h5.attrs["plugins"] = json.dumps([dict(zip(("name", "kind", "package", "version"), r)) for r in sim.registry.rows()])
         grid = h5.create_group("grid")
         for axis, x in zip("xyz", sim.grid.centers):
-            grid[axis] = x
+            put(grid, axis, x)
         h5.create_group("snapshots")
         out = sim.scene.output
         return cls(path, h5, out.fields, out.precision)
@@ -72,23 +152,14 @@ class RunFile:
         """Reopen ``path`` and load its checkpoint into ``sim`` (the scenes must agree
         on everything but :data:`RESUMABLE_KEYS`)."""
         path = Path(path)
-        if not path.is_file():
-            raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+        check_resumable(path, sim.scene)
         h5 = h5py.File(path, "a")
-        stored = json.loads(h5.attrs["scene"])
-        given = json.loads(sim.scene.model_dump_json())
-        for scene in (stored, given):
-            for key in RESUMABLE_KEYS:
-                scene["run"].pop(key)
-        if stored != given:
-            h5.close()
-            raise SceneError(f"the scene differs from the one stored in {path} (only run.t_end and run.max_steps may change on resume)", "output.path")
-        if "checkpoint" not in h5:
-            h5.close()
-            raise SceneError(f"{path} holds no checkpoint", "output.path")
         ck = h5["checkpoint"]
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
         sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
+        if "peaks" in ck.attrs:
+            sim.peaks.load(json.loads(ck.attrs["peaks"]))
+            sim.wall = float(ck.attrs["wall"])
         run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
         for name in list(h5["snapshots"]):
             if int(name) >= int(ck.attrs["snapshot"]):
@@ -104,11 +175,11 @@ class RunFile:
         totals = sim.totals()
         group.attrs.update(time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
         for name in sim.field_names(self.fields):  # "alpha" -> alpha/<material> per constituent
-            group.create_dataset(name, data=sim.field(name).astype(self.dtype))
+            put(group, name, sim.field(name).astype(self.dtype))
         if sim.inclusions is not None:
             inc = group.create_group("inclusions")
             for name, data in sim.inclusions.snapshot().items():
-                inc.create_dataset(name, data=data)
+                put(inc, name, data)
             inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
 
@@ -119,21 +190,21 @@ class RunFile:
                 del self.h5[name]
         ck = self.h5.create_group("checkpoint")
         s, inner = sim.state, sim.grid.interior
-        ck["rho"], ck["W"], ck["E"] = s.rho[inner], np.moveaxis(s.W[(*inner, slice(None))], -1, 0), s.E[inner]
-        for key, value in sim.checkpoint_extras().items():
-            ck[key] = value
-        ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots)
+        for key, value in {"rho": s.rho[inner], "W": np.moveaxis(s.W[(*inner, slice(None))], -1, 0), "E": s.E[inner], **sim.checkpoint_extras()}.items():
+            put(ck, key, value)
+        ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots, peaks=json.dumps(sim.peaks.state()), wall=sim.wall)
         diag = self.h5.create_group("diagnostics")
         d = sim.diagnostics.as_dict()
-        for key in ("time", "dt", "mass", "momentum", "energy"):
-            diag[key] = d[key]
+        for key in ("time", "dt", "mass", "momentum", "energy", "boundary_flux"):
+            put(diag, key, d[key])
         for key, value in sim.diagnostics_extras().items():
-            diag[key] = value
+            put(diag, key, value)
         if "probes" in diag:
             diag["probes"].attrs.update(names=json.dumps([p.name for p in sim.scene.output.probes]), fields=json.dumps(list(PROBE_FIELDS)))
         diag.attrs.update(rejected=d["rejected"], initial=sim.diagnostics.initial)
         self.h5.flush()
 
     def close(self, sim) -> None:
+        write_summary(self.h5, summarize(sim, sim.diagnostics.as_dict()))
         write_xdmf(self.path, self.h5, sim.grid)
         self.h5.close()

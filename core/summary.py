@@ -1,0 +1,175 @@
+"""The result summary of a run (``result.summary``, the ``/summary`` group of the run file,
+the lines ``shockmix run`` prints): steps, rejected steps, wall time; the conservation
+residual of every total with the boundary outflow apart; peak pressure and temperature
+over the accepted steps; anomalies counted by the kernels; per phase transition its
+yield; per probe its peaks.
+
+Conservation: for each total ``Q`` (mass, momentum per axis, energy) the residual is
+``Q(t) - Q(0) + outflow(t)`` with ``outflow`` the cumulative net outflow through the
+domain boundary (``diagnostics["boundary_flux"]``), reported relative to the scale
+``max(|Q(0)|, max_t |Q(t)|, max_t |outflow(t)|)``, largest over the steps. The radial
+momentum of curvilinear grids has a geometric source (the hoop stress) and is left out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: unit of the summary entries by name (dimensionless: "1"); see :func:`unit_of`
+UNITS = {
+    "steps": "1", "rejected": "1", "wall": "s", "time": "s", "t_end": "s", "residual": "1", "outflow": "1",
+    "at_time": "s", "position": "m", "p_max": "Pa", "t_p_max": "s", "T_max": "K", "t_T_max": "s",
+    "converted": "kg", "yield": "1", "count": "1",
+}
+#: units of the totals (per radian in curvilinear grids)
+TOTAL_UNITS = {"mass": "kg", "momentum": "kg m/s", "energy": "J"}
+
+
+def axis_names(geometry: str, ndim: int) -> tuple[str, ...]:
+    """Names of the grid's axes: r (and z) in curvilinear grids, x, y, z otherwise."""
+    return ("r", "z")[:ndim] if geometry in ("cylindrical", "axisymmetric") else ("x", "y", "z")[:ndim]
+
+
+class Peaks:
+    """Largest pressure [Pa] and temperature [K] of the accepted states, with time and cell."""
+
+    def __init__(self):
+        self.p = (-np.inf, np.nan, None)
+        self.T = (-np.inf, np.nan, None)
+
+    def update(self, sim) -> None:
+        s, inner = sim.state, sim.grid.interior
+        self.p = self._larger(self.p, s.p[inner], sim)
+        T = sim.eos.temperature(s.rho[inner], s.e[inner]) if sim.mixture is None else sim.mixture.temperature(s)[inner]
+        self.T = self._larger(self.T, np.asarray(T, dtype=float).reshape(sim.grid.cells3), sim)
+
+    @staticmethod
+    def _larger(best, a, sim):
+        if not np.isfinite(a).any():
+            return best
+        flat = int(np.nanargmax(a))
+        value = float(a.flat[flat])
+        if value <= best[0]:
+            return best
+        index = np.unravel_index(flat, a.shape)
+        return value, sim.t, [float(c[i]) for c, i in zip(sim.grid.centers, index)]
+
+    def state(self) -> list:
+        """JSON-able state, for checkpoints (:meth:`load` restores it)."""
+        return [list(self.p), list(self.T)]
+
+    def load(self, state) -> None:
+        (self.p, self.T) = (tuple(entry) for entry in state)
+
+    def as_dict(self) -> dict:
+        return {name: {"value": v, "at_time": t, "position": x} for name, (v, t, x) in (("p", self.p), ("T", self.T)) if x is not None}
+
+
+def conservation(sim, d: dict) -> dict:
+    """Residual and outflow per total (see the module's docstring)."""
+    names = ["mass", *[f"momentum_{a}" for a in axis_names(sim.grid.geometry, sim.grid.ndim)], "energy"]
+    if not len(d["time"]):
+        return {}
+    totals = np.column_stack([d["mass"], d["momentum"], d["energy"]])
+    initial = np.concatenate([[d["initial"]["mass"]], d["initial"]["momentum"], [d["initial"]["energy"]]])
+    flux = d["boundary_flux"]
+    out = {}
+    for q, name in enumerate(names):
+        if name == "momentum_r":
+            continue
+        scale = max(abs(initial[q]), np.abs(totals[:, q]).max(), np.abs(flux[:, q]).max()) or 1.0
+        residual = np.abs(totals[:, q] - initial[q] + flux[:, q]).max() / scale
+        out[name] = {"residual": float(residual), "outflow": float(flux[-1, q] / scale), "outflow_abs": float(flux[-1, q])}
+    return out
+
+
+def anomalies(d: dict) -> dict:
+    """Counts summed over the accepted steps: mixed cells whose closure did not converge or failed."""
+    closure = d.get("closure")
+    if not closure:
+        return {}
+    return {f"closure_{key}": {"count": int(np.sum(closure[key]))} for key in ("unconverged", "failed")}
+
+
+def yields(sim, d: dict) -> dict:
+    """Per phase transition ``from->to``: product mass over the initial parent + product
+    mass at the end, and the mass converted by the transitions [kg] (all of them)."""
+    diagrams = getattr(sim.scene, "phase_diagrams", None) or ()
+    if not diagrams or "constituent_mass" not in d or not len(d["constituent_mass"]):
+        return {}
+    names, mass, m0 = list(d["materials"]), d["constituent_mass"], d["initial"]["constituent_mass"]
+    out = {}
+    for cfg in diagrams:
+        a, b = names.index(cfg.from_), names.index(cfg.to)
+        total = m0[a] + m0[b]
+        out[f"{cfg.from_}->{cfg.to}"] = {"yield": float(mass[-1, b] / total) if total > 0 else float("nan"), "converted": float(np.sum(d["converted"]))}
+    return out
+
+
+def probe_peaks(sim, d: dict) -> dict:
+    """Per probe: largest pressure and temperature and when."""
+    if "probes" not in d or not len(d["probes"]):
+        return {}
+    from .simulation import PROBE_FIELDS
+
+    t, data = d["time"], d["probes"]
+    ip, iT = PROBE_FIELDS.index("p"), PROBE_FIELDS.index("T")
+    out = {}
+    for k, probe in enumerate(sim.scene.output.probes):
+        entry = {}
+        for field, i in (("p", ip), ("T", iT)):
+            series = data[:, k, i]
+            if np.isfinite(series).any():
+                n = int(np.nanargmax(series))
+                entry[f"{field}_max"], entry[f"t_{field}_max"] = float(series[n]), float(t[n])
+        out[probe.name] = entry
+    return out
+
+
+def summarize(sim, d: dict) -> dict:
+    """The summary of ``sim`` (its diagnostics ``d`` as :meth:`Diagnostics.as_dict` gives them)."""
+    out = {
+        "axes": list(axis_names(sim.grid.geometry, sim.grid.ndim)),
+        "steps": sim.n, "rejected": int(d["rejected"]), "wall": float(sim.wall), "time": float(sim.t), "t_end": float(sim.t_end),
+        "conservation": conservation(sim, d),
+        "peaks": sim.peaks.as_dict(),
+    }
+    for key, part in (("anomalies", anomalies(d)), ("yield", yields(sim, d)), ("probes", probe_peaks(sim, d))):
+        if part:
+            out[key] = part
+    return out
+
+
+def unit_of(keys: tuple) -> str:
+    """The unit of the summary entry at ``keys`` (its path of nested names): a peak's ``value``
+    by its quantity (Pa, K), an ``outflow_abs`` by its total, others by :data:`UNITS`."""
+    name, parent = keys[-1], keys[-2] if len(keys) > 1 else ""
+    if name == "value":
+        return {"p": "Pa", "T": "K"}[parent]
+    if name == "outflow_abs":
+        return TOTAL_UNITS[parent.partition("_")[0]]
+    return UNITS[name]
+
+
+def lines(summary: dict) -> list[str]:
+    """The summary as the lines ``shockmix run`` prints."""
+    s = summary
+    out = [f"t = {s['time']:.6g} s after {s['steps']} steps ({s['rejected']} rejected) in {s['wall']:.2f} s"]
+    if s["conservation"]:
+        worst = max(c["residual"] for c in s["conservation"].values())
+        parts = ", ".join(f"{name} {c['outflow']:+.3e}" for name, c in s["conservation"].items())
+        out.append(f"conservation residual {worst:.1e} (largest of {', '.join(s['conservation'])}); boundary outflow (relative): {parts}")
+    for name, unit, scale, fmt in (("p", "GPa", 1e-9, ".4g"), ("T", "K", 1.0, ".5g")):
+        peak = s["peaks"].get(name)
+        if peak:
+            where = ", ".join(f"{a} = {x:.4g} m" for a, x in zip(s["axes"], peak["position"]))
+            out.append(f"peak {name} {peak['value'] * scale:{fmt}} {unit} at t = {peak['at_time']:.4g} s, {where}")
+    for name, entry in s.get("anomalies", {}).items():
+        out.append(f"anomalies: {name.replace('_', ' ')} {entry['count']} (cell-steps)")
+    for name, entry in s.get("yield", {}).items():
+        out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['converted']:.4g} kg converted)")
+    for name, entry in s.get("probes", {}).items():
+        parts = [f"p max {entry['p_max'] * 1e-9:.4g} GPa at {entry['t_p_max']:.4g} s"] if "p_max" in entry else []
+        parts += [f"T max {entry['T_max']:.5g} K at {entry['t_T_max']:.4g} s"] if "T_max" in entry else []
+        out.append(f"probe {name}: " + ", ".join(parts))
+    return out
