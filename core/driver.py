@@ -10,10 +10,11 @@ from .io.hdf5 import RunFile
 from .simulation import Result, Simulation
 
 
-def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = False, resume: bool = False) -> Result:
-    """Run ``sim`` to its end, writing ``path`` (HDF5) when given."""
+def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = False, resume: bool = False, observer=None) -> Result:
+    """Run ``sim`` to its end, writing ``path`` (HDF5) when given; ``observer(sim)`` is
+    called after each accepted step."""
     if path is None:
-        return sim.run()
+        return sim.run(observer)
     run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
     last_written = None if resume else sim.n
     try:
@@ -23,6 +24,8 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
         with sim.threads():
             while sim.proceed:
                 sim.step()
+                if observer is not None:
+                    observer(sim)
                 if sim.t in times:
                     run_file.write_snapshot(sim)
                     last_written = sim.n

@@ -13,6 +13,8 @@ momentum of curvilinear grids has a geometric source (the hoop stress) and is le
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 #: unit of the summary entries by name (dimensionless: "1"); see :func:`unit_of`
@@ -151,25 +153,34 @@ def unit_of(keys: tuple) -> str:
     return UNITS[name]
 
 
+def si(value: float, unit: str) -> str:
+    """``value`` with an SI prefix: si(3.2e10, "Pa") -> "32 GPa"."""
+    if value == 0.0 or not math.isfinite(value):
+        return f"{value:g} {unit}"
+    exp = min(max(int(math.floor(math.log10(abs(value)) / 3)), -4), 4)
+    return f"{value / 10 ** (3 * exp):.4g} {'pnum kMGT'[exp + 4].strip()}{unit}"
+
+
 def lines(summary: dict) -> list[str]:
     """The summary as the lines ``shockmix run`` prints."""
     s = summary
     out = [f"t = {s['time']:.6g} s after {s['steps']} steps ({s['rejected']} rejected) in {s['wall']:.2f} s"]
     if s["conservation"]:
         worst = max(c["residual"] for c in s["conservation"].values())
-        parts = ", ".join(f"{name} {c['outflow']:+.3e}" for name, c in s["conservation"].items())
-        out.append(f"conservation residual {worst:.1e} (largest of {', '.join(s['conservation'])}); boundary outflow (relative): {parts}")
-    for name, unit, scale, fmt in (("p", "GPa", 1e-9, ".4g"), ("T", "K", 1.0, ".5g")):
+        out.append(f"conservation residual {worst:.1e} (largest relative of {', '.join(s['conservation'])}, boundary outflow accounted for)")
+        parts = [f"{name} {c['outflow_abs']:.4g} {TOTAL_UNITS[name.partition('_')[0]]} ({c['outflow'] * 100:.3g} %)" for name, c in s["conservation"].items()]
+        out.append("boundary outflow (net, out of the domain): " + ", ".join(parts))
+    for name, show in (("p", lambda v: si(v, "Pa")), ("T", lambda v: f"{v:.5g} K")):
         peak = s["peaks"].get(name)
         if peak:
             where = ", ".join(f"{a} = {x:.4g} m" for a, x in zip(s["axes"], peak["position"]))
-            out.append(f"peak {name} {peak['value'] * scale:{fmt}} {unit} at t = {peak['at_time']:.4g} s, {where}")
+            out.append(f"peak {name} {show(peak['value'])} at t = {si(peak['at_time'], 's')}, {where}")
     for name, entry in s.get("anomalies", {}).items():
         out.append(f"anomalies: {name.replace('_', ' ')} {entry['count']} (cell-steps)")
     for name, entry in s.get("yield", {}).items():
         out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['converted']:.4g} kg converted)")
     for name, entry in s.get("probes", {}).items():
-        parts = [f"p max {entry['p_max'] * 1e-9:.4g} GPa at {entry['t_p_max']:.4g} s"] if "p_max" in entry else []
-        parts += [f"T max {entry['T_max']:.5g} K at {entry['t_T_max']:.4g} s"] if "T_max" in entry else []
+        parts = [f"p max {si(entry['p_max'], 'Pa')} at {si(entry['t_p_max'], 's')}"] if "p_max" in entry else []
+        parts += [f"T max {entry['T_max']:.5g} K at {si(entry['t_T_max'], 's')}"] if "T_max" in entry else []
         out.append(f"probe {name}: " + ", ".join(parts))
     return out

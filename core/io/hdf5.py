@@ -38,6 +38,7 @@ import numpy as np
 from ..errors import SceneError
 from ..simulation import PROBE_FIELDS
 from ..summary import summarize, unit_of
+from .checks import check_output_path, check_resumable
 from .xdmf import write_xdmf
 
 
@@ -48,9 +49,6 @@ def version() -> str:
         return dist_version("shockmix")
     except PackageNotFoundError:
         return "unknown"
-
-#: run keys that may differ between a stored run and its continuation
-RESUMABLE_KEYS = ("t_end", "max_steps")
 
 #: unit of every dataset the run file holds, by name (the part before "/" for per-material
 #: fields); checkpoint and particle arrays by the same names
@@ -77,35 +75,6 @@ def put(group, name: str, data, units: str | None = None):
     ds = group.create_dataset(name, data=data)
     ds.attrs["units"] = units or units_of(name)
     return ds
-
-
-def check_output_path(path, *, force: bool = False) -> Path:
-    """Refuse an output ``path`` that exists (without ``force``) or whose folder is missing."""
-    path = Path(path)
-    if path.exists() and not force:
-        raise SceneError(f"{path} exists; pass --force to overwrite it, or choose another path", "output.path")
-    if not path.parent.is_dir():
-        raise SceneError(f"the folder of {path} does not exist; create it or choose another path", "output.path")
-    return path
-
-
-def check_resumable(path, scene) -> None:
-    """Refuse to resume from ``path`` unless it holds a checkpoint of ``scene`` (equal but
-    for :data:`RESUMABLE_KEYS`)."""
-    path = Path(path)
-    if not path.is_file():
-        raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
-    with h5py.File(path, "r") as h5:
-        stored = json.loads(h5.attrs["scene"])
-        has_checkpoint = "checkpoint" in h5
-    given = json.loads(scene.model_dump_json())
-    for data in (stored, given):
-        for key in RESUMABLE_KEYS:
-            data["run"].pop(key)
-    if stored != given:
-        raise SceneError(f"the scene differs from the one stored in {path} (only run.t_end and run.max_steps may change on resume)", "output.path")
-    if not has_checkpoint:
-        raise SceneError(f"{path} holds no checkpoint", "output.path")
 
 
 def write_summary(h5, summary: dict) -> None:
@@ -150,7 +119,7 @@ class RunFile:
     @classmethod
     def resume(cls, path, sim) -> "RunFile":
         """Reopen ``path`` and load its checkpoint into ``sim`` (the scenes must agree
-        on everything but :data:`RESUMABLE_KEYS`)."""
+        on everything but :data:`.checks.RESUMABLE_KEYS`)."""
         path = Path(path)
         check_resumable(path, sim.scene)
         h5 = h5py.File(path, "a")

@@ -1,0 +1,47 @@
+"""Checks of an output path that need no computation, run before the simulation is built
+(so a refusal comes before any kernel compiles): an existing file without ``--force``, a
+missing folder, a ``--resume`` of a file that holds another scene or no checkpoint."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..errors import SceneError
+
+#: run keys that may differ between a stored run and its continuation
+RESUMABLE_KEYS = ("t_end", "max_steps")
+
+
+def check_output_path(path, *, force: bool = False) -> Path:
+    """Refuse an output ``path`` that exists (without ``force``) or whose folder is missing."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise SceneError(f"{path} exists; pass --force to overwrite it, or choose another path", "output.path")
+    if not path.parent.is_dir():
+        raise SceneError(f"the folder of {path} does not exist; create it or choose another path", "output.path")
+    return path
+
+
+def check_resumable(path, scene) -> None:
+    """Refuse to resume from ``path`` unless it holds a checkpoint of ``scene`` (equal but
+    for :data:`RESUMABLE_KEYS`)."""
+    import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+    try:
+        with h5py.File(path, "r") as h5:
+            stored = json.loads(h5.attrs["scene"])
+            has_checkpoint = "checkpoint" in h5
+    except (OSError, KeyError) as err:
+        raise SceneError(f"{path} is not a shockmix run file ({err})", "output.path") from None
+    given = json.loads(scene.model_dump_json())
+    for data in (stored, given):
+        for key in RESUMABLE_KEYS:
+            data["run"].pop(key)
+    if stored != given:
+        raise SceneError(f"the scene differs from the one stored in {path} (only run.t_end and run.max_steps may change on resume)", "output.path")
+    if not has_checkpoint:
+        raise SceneError(f"{path} holds no checkpoint", "output.path")
