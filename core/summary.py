@@ -7,7 +7,9 @@ yield; per probe its peaks.
 Conservation: for each total ``Q`` (mass, momentum per axis, energy) the residual is
 ``Q(t) - Q(0) + outflow(t)`` with ``outflow`` the cumulative net outflow through the
 domain boundary (``diagnostics["boundary_flux"]``), reported relative to the scale
-``max(|Q(0)|, max_t |Q(t)|, max_t |outflow(t)|)``, largest over the steps. The radial
+``max(|Q(0)|, max_t |Q(t)|, max_t |outflow(t)|)`` (for momentum also ``sqrt(2 M(0) E(0))``,
+the momentum of the whole mass carrying the whole energy as kinetic energy, so that a
+momentum that stays near zero is measured against the flow's), largest over the steps. The radial
 momentum of curvilinear grids has a geometric source (the hoop stress) and is left out.
 """
 
@@ -75,11 +77,12 @@ def conservation(sim, d: dict) -> dict:
     totals = np.column_stack([d["mass"], d["momentum"], d["energy"]])
     initial = np.concatenate([[d["initial"]["mass"]], d["initial"]["momentum"], [d["initial"]["energy"]]])
     flux = d["boundary_flux"]
+    flow_momentum = math.sqrt(2.0 * abs(initial[0] * initial[-1]))
     out = {}
     for q, name in enumerate(names):
         if name == "momentum_r":
             continue
-        scale = max(abs(initial[q]), np.abs(totals[:, q]).max(), np.abs(flux[:, q]).max()) or 1.0
+        scale = max(abs(initial[q]), np.abs(totals[:, q]).max(), np.abs(flux[:, q]).max(), flow_momentum if name.startswith("momentum") else 0.0) or 1.0
         residual = np.abs(totals[:, q] - initial[q] + flux[:, q]).max() / scale
         out[name] = {"residual": float(residual), "outflow": float(flux[-1, q] / scale), "outflow_abs": float(flux[-1, q])}
     return out
@@ -175,8 +178,8 @@ def lines(summary: dict) -> list[str]:
         if peak:
             where = ", ".join(f"{a} = {x:.4g} m" for a, x in zip(s["axes"], peak["position"]))
             out.append(f"peak {name} {show(peak['value'])} at t = {si(peak['at_time'], 's')}, {where}")
-    for name, entry in s.get("anomalies", {}).items():
-        out.append(f"anomalies: {name.replace('_', ' ')} {entry['count']} (cell-steps)")
+    if s.get("anomalies"):
+        out.append("anomalies (mixed cell-steps): " + ", ".join(f"{name.replace('_', ' ')} {entry['count']}" for name, entry in s["anomalies"].items()))
     for name, entry in s.get("yield", {}).items():
         out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['converted']:.4g} kg converted)")
     for name, entry in s.get("probes", {}).items():
