@@ -28,7 +28,7 @@ from .registry import Registry, default_registry
 from .scene import build_eos
 from .stages import compose_stages, fill_state_ghosts, transported_fields
 from .state import State
-from .summary import Peaks, summarize
+from .summary import PEAK_T_EVERY, Peaks, summarize
 
 FIELDS_3D = ("rho", "p", "e", "E", "c")
 #: grids with fewer cells step on one thread: waking numba's workers for each of the ~10
@@ -163,7 +163,7 @@ class Simulation:
         self._paint_initial()
         self.diagnostics = self._new_diagnostics()
         #: peak pressure and temperature of the accepted states
-        self.peaks = Peaks()
+        self.peaks = Peaks(grid)
         self.peaks.update(self)
 
     # ----------------------------------------------------------------- set-up
@@ -426,7 +426,7 @@ class Simulation:
             d.converted.append(self.inclusions.converted)
         if len(self.probe_cells):
             d.probes.append(self.probe_values())
-        self.peaks.update(self)
+        self.peaks.update(self, temperature=self.n % PEAK_T_EVERY == 0)
         return dt
 
     def probe_values(self) -> np.ndarray:

@@ -34,28 +34,40 @@ def axis_names(geometry: str, ndim: int) -> tuple[str, ...]:
     return ("r", "z")[:ndim] if geometry in ("cylindrical", "axisymmetric") else ("x", "y", "z")[:ndim]
 
 
-class Peaks:
-    """Largest pressure [Pa] and temperature [K] of the accepted states, with time and cell."""
+#: the peak temperature is sampled every this many accepted steps (and at the initial and
+#: final states): a mixture's temperature costs several stages' worth of time per cell
+PEAK_T_EVERY = 10
 
-    def __init__(self):
+
+class Peaks:
+    """Largest pressure [Pa] (every accepted step) and temperature [K] (every
+    :data:`PEAK_T_EVERY` steps) of the accepted states, with time and cell centre."""
+
+    def __init__(self, grid):
         self.p = (-np.inf, np.nan, None)
         self.T = (-np.inf, np.nan, None)
+        self.inner = grid.interior
 
-    def update(self, sim) -> None:
-        s, inner = sim.state, sim.grid.interior
-        self.p = self._larger(self.p, s.p[inner], sim)
-        T = sim.eos.temperature(s.rho[inner], s.e[inner]) if sim.mixture is None else sim.mixture.temperature(s)[inner]
-        self.T = self._larger(self.T, np.asarray(T, dtype=float).reshape(sim.grid.cells3), sim)
+    def update(self, sim, temperature: bool = True) -> None:
+        s, inner = sim.state, self.inner
+        p = s.p[inner]
+        if p.max() > self.p[0]:
+            self.p = self._larger(self.p, p, sim)
+        if temperature:
+            T = sim.eos.temperature(s.rho[inner], s.e[inner]) if sim.mixture is None else sim.mixture.temperature(s)[inner]
+            self.T = self._larger(self.T, np.asarray(T, dtype=float).reshape(sim.grid.cells3), sim)
 
     @staticmethod
     def _larger(best, a, sim):
-        if not np.isfinite(a).any():
+        value = float(a.max())
+        if math.isnan(value):  # cells without a temperature (no cv)
+            finite = a[np.isfinite(a)]
+            if not finite.size:
+                return best
+            value = float(finite.max())
+        if not value > best[0]:
             return best
-        flat = int(np.nanargmax(a))
-        value = float(a.flat[flat])
-        if value <= best[0]:
-            return best
-        index = np.unravel_index(flat, a.shape)
+        index = np.unravel_index(int(np.argmax(a == value)), a.shape)
         return value, sim.t, [float(c[i]) for c, i in zip(sim.grid.centers, index)]
 
     def state(self) -> list:
@@ -133,6 +145,7 @@ def probe_peaks(sim, d: dict) -> dict:
 
 def summarize(sim, d: dict) -> dict:
     """The summary of ``sim`` (its diagnostics ``d`` as :meth:`Diagnostics.as_dict` gives them)."""
+    sim.peaks.update(sim)  # the final state's temperature
     out = {
         "axes": list(axis_names(sim.grid.geometry, sim.grid.ndim)),
         "steps": sim.n, "rejected": int(d["rejected"]), "wall": float(sim.wall), "time": float(sim.t), "t_end": float(sim.t_end),
