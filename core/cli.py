@@ -55,7 +55,7 @@ def _run(args) -> int:
     from .simulation import Simulation
     from .summary import lines as summary_lines
 
-    console = Console(highlight=False)
+    console = Console(highlight=False, force_terminal=True if args.progress else None)
     with CompileNotice(console, show=not args.quiet) as notice:
         sim = Simulation(scene, registry)
         say("stages: " + " -> ".join(stage.name for stage in sim.stages))
@@ -72,8 +72,8 @@ def _run(args) -> int:
             result = execute(sim, path, force=args.force, resume=args.resume, observer=progress)
     for line in summary_lines(result.summary):
         print(line)
-    if notice.kernels:
-        say(f"compiled {notice.kernels} kernels in {notice.seconds:.1f} s (cached for later runs)")
+    for line in notice.lines():
+        say(line)
     if result.time < scene.run.t_end:
         print(f"stopped at run.max_steps = {scene.run.max_steps} before t_end")
     if path:

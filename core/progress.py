@@ -10,6 +10,7 @@ import time
 
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.text import Text
 
 #: refresh the display at most this often [s]
 REFRESH = 0.1
@@ -18,31 +19,41 @@ TREND_STEPS = 50
 
 
 class CompileNotice:
-    """Context in which a cache miss of a numba kernel prints, once, ``compiling kernels``;
-    :attr:`seconds` is the wall time spent compiling (0 when every kernel was cached)."""
+    """Context in which numba's compilations are counted and timed: the first one of a
+    kernel that numba caches on disk prints, once, ``compiling kernels (once per
+    installation ...)``. :attr:`kernels` counts those, :attr:`seconds` their wall time;
+    :attr:`per_run` and :attr:`per_run_seconds` count kernels numba cannot cache (those
+    taking other kernels as arguments), compiled again in every process."""
 
     def __init__(self, console: Console, show: bool = True):
         self.console, self.show = console, show
-        self.seconds, self.kernels, self._depth, self._start = 0.0, 0, 0, 0.0
+        self.kernels, self.seconds, self.per_run, self.per_run_seconds = 0, 0.0, 0, 0.0
+        self._open = []  # (start, cached) of the compilations in progress, outermost first
 
     def __enter__(self):
         from numba.core import event
+        from numba.core.caching import NullCache
 
         notice = self
 
         class Listener(event.Listener):
             def on_start(self, ev):
-                if notice._depth == 0:
-                    if notice.kernels == 0 and notice.show:
-                        notice.console.print("compiling kernels (once per installation; cached for later runs) ...")
-                    notice._start = time.perf_counter()
-                notice._depth += 1
-                notice.kernels += 1
+                cached = not isinstance(getattr(ev.data["dispatcher"], "_cache", None), NullCache)
+                if cached and notice.kernels == 0 and notice.show:
+                    notice.console.print("compiling kernels (once per installation; cached for later runs) ...")
+                if cached:
+                    notice.kernels += 1
+                else:
+                    notice.per_run += 1
+                notice._open.append((time.perf_counter(), cached))
 
             def on_end(self, ev):
-                notice._depth -= 1
-                if notice._depth == 0:
-                    notice.seconds += time.perf_counter() - notice._start
+                start, cached = notice._open.pop()
+                if not notice._open:  # outermost: nested compilations are inside its time
+                    if cached:
+                        notice.seconds += time.perf_counter() - start
+                    else:
+                        notice.per_run_seconds += time.perf_counter() - start
 
         self._listener = Listener()
         event.register("numba:compile", self._listener)
@@ -53,6 +64,12 @@ class CompileNotice:
 
         event.unregister("numba:compile", self._listener)
         return False
+
+    def lines(self) -> list[str]:
+        out = [f"compiled {self.kernels} kernels in {self.seconds:.1f} s (cached for later runs)"] if self.kernels else []
+        if self.per_run:
+            out.append(f"compiled {self.per_run} per-process EOS helpers in {self.per_run_seconds:.1f} s (numba cannot cache them)")
+        return out
 
 
 def anomaly_count(d) -> int:
@@ -65,45 +82,56 @@ def anomaly_count(d) -> int:
     return int(row[STAT_KEYS.index("unconverged")] + row[STAT_KEYS.index("failed")])
 
 
+class _Display(Progress):
+    """A progress bar line, then a line of step details (:attr:`details`)."""
+
+    details = ""
+
+    def get_renderables(self):
+        yield self.make_tasks_table(self.tasks)
+        yield Text(self.details, overflow="ellipsis", no_wrap=True)
+
+
 class RunProgress:
-    """Observer of :func:`shockmix.driver.execute` that keeps a rich progress display."""
+    """Observer of :func:`shockmix.driver.execute` that keeps a rich progress display:
+    ``t = ... / t_end s  [bar]  percent  elapsed  ETA`` and below it the step, dt with its
+    trend over the last :data:`TREND_STEPS` steps, rejected steps and anomalies so far."""
 
     def __init__(self, sim, console: Console):
         self.sim, self.console = sim, console
         self.anomalies = 0
         self._shown = 0.0
-        self.progress = Progress(
-            TextColumn("t = {task.fields[t]} / {task.fields[t_end]} s"),
-            BarColumn(),
+        self.progress = _Display(
+            TextColumn("t = {task.description} / " + f"{sim.t_end:.4g} s"),
+            BarColumn(bar_width=24),
             TextColumn("{task.percentage:>5.1f} %"),
-            TextColumn("step {task.fields[step]}  dt {task.fields[dt]} {task.fields[trend]}  rejected {task.fields[rejected]}  anomalies {task.fields[anomalies]}"),
             TimeElapsedColumn(),
             TextColumn("ETA"),
             TimeRemainingColumn(),
             console=console,
-            transient=False,
             refresh_per_second=1.0 / REFRESH,
         )
-        self.task = self.progress.add_task("run", total=sim.t_end, completed=sim.t, **self._fields())
+        self.task = self.progress.add_task(f"{sim.t:.4e}", total=sim.t_end, completed=sim.t)
+        self._refresh()
 
-    def _fields(self) -> dict:
+    def _refresh(self) -> None:
         sim, d = self.sim, self.sim.diagnostics
         dt = d.dt
         trend = ""
         if len(dt) > TREND_STEPS:
             ratio = dt[-1] / dt[-1 - TREND_STEPS]
-            trend = f"({'↓' if ratio < 0.98 else '↑' if ratio > 1.02 else '→'} x{ratio:.2f} / {TREND_STEPS} steps)"
-        return dict(
-            t=f"{sim.t:.4e}", t_end=f"{sim.t_end:.4e}", step=sim.n, dt=f"{dt[-1]:.3e}" if dt else "-", trend=trend,
-            rejected=d.rejected, anomalies=self.anomalies,
+            trend = f" ({'falling' if ratio < 0.98 else 'rising' if ratio > 1.02 else 'steady'}: x{ratio:.3g} in {TREND_STEPS} steps)"
+        self.progress.details = (
+            f"step {sim.n}  dt {dt[-1]:.3e} s{trend}  rejected {d.rejected}  anomalies {self.anomalies}" if dt else f"step {sim.n}"
         )
+        self.progress.update(self.task, completed=sim.t, description=f"{sim.t:.4e}")
 
     def __enter__(self):
         self.progress.start()
         return self
 
     def __exit__(self, *exc):
-        self.progress.update(self.task, completed=self.sim.t, **self._fields())
+        self._refresh()
         self.progress.stop()
         return False
 
@@ -112,4 +140,4 @@ class RunProgress:
         now = time.perf_counter()
         if now - self._shown >= REFRESH:
             self._shown = now
-            self.progress.update(self.task, completed=sim.t, **self._fields())
+            self._refresh()

@@ -40,5 +40,6 @@ def scene_yaml(name: str, registry: Registry) -> str:
         comment = KEY_COMMENTS.get(key)
         if comment:
             out += textwrap.wrap(comment, 96, initial_indent="# ", subsequent_indent="#   ")
-        out.append(yaml.safe_dump({key: value}, sort_keys=False, width=100, default_flow_style=None).rstrip())
+        block = isinstance(value, (dict, list))  # nested values flow style at the leaves; a scalar plain
+        out.append(yaml.safe_dump({key: value}, sort_keys=False, width=100, default_flow_style=None if block else False).rstrip())
     return "\n".join(out) + "\n"
