@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .errors import SceneError, ShockmixError
 
@@ -35,8 +36,9 @@ def _run(args) -> int:
 
     from .io.checks import check_output_path, check_resumable
 
-    if args.output and not args.resume and not args.dry_run:
-        check_output_path(args.output, force=args.force)  # before the plugins load
+    early = _named_output_path(args)
+    if early and not args.resume and not args.dry_run:
+        check_output_path(early, force=args.force)  # before the plugins load
     from .registry import default_registry
     from .scene import load_scene
 
@@ -79,6 +81,29 @@ def _run(args) -> int:
     if path:
         print(f"wrote {path}")
     return 0
+
+
+def _named_output_path(args):
+    """The output path the command line or the scene file names, read without loading the
+    plugins or the schema (None where it takes the validated scene to know it)."""
+    if args.output:
+        return args.output
+    import yaml
+
+    for text in reversed(args.set):
+        key, _, value = text.partition("=")
+        if key.strip() == "output.path":
+            return yaml.safe_load(value)
+    path = Path(args.scene)
+    if path.suffix not in (".yaml", ".yml", ".json") or not path.is_file():
+        return None
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return None  # load_scene names the parse error
+    output = data.get("output") if isinstance(data, dict) else None
+    named = output.get("path") if isinstance(output, dict) else None
+    return named if isinstance(named, str) else None
 
 
 def _plugins(args) -> int:

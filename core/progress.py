@@ -18,12 +18,16 @@ REFRESH = 0.1
 TREND_STEPS = 50
 
 
+CACHED_NOTICE = "compiling kernels (once per installation; cached for later runs) ..."
+PER_RUN_NOTICE = "compiling the scene's per-run kernels (they take EOS or closure kernels as arguments: numba cannot cache them) ..."
+
+
 class CompileNotice:
-    """Context in which numba's compilations are counted and timed: the first one of a
-    kernel that numba caches on disk prints, once, ``compiling kernels (once per
-    installation ...)``. :attr:`kernels` counts those, :attr:`seconds` their wall time;
-    :attr:`per_run` and :attr:`per_run_seconds` count kernels numba cannot cache (those
-    taking other kernels as arguments), compiled again in every process."""
+    """Context in which numba's compilations are counted and timed. The first compilation of
+    a kernel that numba caches on disk prints, once, :data:`CACHED_NOTICE`; the first of a
+    kernel it cannot cache (one taking EOS or closure kernels as arguments, compiled again
+    in every process) prints :data:`PER_RUN_NOTICE`. :attr:`kernels` and :attr:`seconds`
+    count the former, :attr:`per_run` and :attr:`per_run_seconds` the latter."""
 
     def __init__(self, console: Console, show: bool = True):
         self.console, self.show = console, show
@@ -39,8 +43,8 @@ class CompileNotice:
         class Listener(event.Listener):
             def on_start(self, ev):
                 cached = not isinstance(getattr(ev.data["dispatcher"], "_cache", None), NullCache)
-                if cached and notice.kernels == 0 and notice.show:
-                    notice.console.print("compiling kernels (once per installation; cached for later runs) ...")
+                if notice.show and (notice.kernels if cached else notice.per_run) == 0:
+                    notice.console.print(CACHED_NOTICE if cached else PER_RUN_NOTICE)
                 if cached:
                     notice.kernels += 1
                 else:
@@ -68,7 +72,7 @@ class CompileNotice:
     def lines(self) -> list[str]:
         out = [f"compiled {self.kernels} kernels in {self.seconds:.1f} s (cached for later runs)"] if self.kernels else []
         if self.per_run:
-            out.append(f"compiled {self.per_run} per-process EOS helpers in {self.per_run_seconds:.1f} s (numba cannot cache them)")
+            out.append(f"compiled {self.per_run} per-run kernels in {self.per_run_seconds:.1f} s (numba cannot cache them)")
         return out
 
 

@@ -22,7 +22,7 @@ KEY_COMMENTS = {
     "closure": "closure rule of the mixed cells (tag: rule)",
     "numerics": "order 1 | 2, limiter, artificial viscosity q = rho (a c + b |du|) |du| in compression",
     "run": "t_end [s], Courant number cfl, max_steps, max_rejections",
-    "output": "path (HDF5), fields, snapshot times [s] inside (0, t_end), probes",
+    "output": "path (HDF5), fields, snapshot times [s] inside (0, t_end], probes",
 }
 
 

@@ -231,8 +231,8 @@ class SceneBase(StrictModel):
         if len({probe.name for probe in self.output.probes}) != len(self.output.probes):
             raise KeyedValueError("output.probes", "probe names must be unique")
         for k, t in enumerate(self.output.times):
-            if not 0.0 < t < self.run.t_end:
-                raise KeyedValueError(f"output.times.{k}", f"{t} is not inside (0, t_end = {self.run.t_end})")
+            if not 0.0 < t <= self.run.t_end:  # t_end itself: the final snapshot, written once
+                raise KeyedValueError(f"output.times.{k}", f"{t} is not inside (0, t_end = {self.run.t_end}]")
         return self
 
 

@@ -207,8 +207,9 @@ def test_compile_notice_only_on_a_cache_miss(tmp_path):
 
     with CompileNotice(console) as third:
         uncached(1.0)
-    assert third.per_run == 1 and third.kernels == 0 and "per-process" in third.lines()[0]
-    assert console.export_text(clear=False).count("compiling kernels") == 1  # nothing once per installation
+    assert third.per_run == 1 and third.kernels == 0 and "per-run" in third.lines()[0]
+    text = console.export_text(clear=False)
+    assert text.count("compiling kernels") == 1 and text.count("per-run kernels") == 1
 
 
 def test_interrupt_with_the_output_path_in_the_scene_says_state_written(tmp_path, capsys, monkeypatch):
