@@ -108,7 +108,7 @@ def _snapshots_1d(plt, run, out: Path) -> Path:
     rows = -(-n // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False, layout="constrained")
     flat = list(axes.flat)
-    colours = _time_colours(plt, fig, axes, run.times)
+    colours = _time_colours(plt, fig, flat[: len(run.fields)], run.times)
     x, xlabel = run.grid[0], f"{run.axes[0]} [m]"
     for ax, name in zip(flat, run.fields):
         for i, colour in enumerate(colours):
@@ -134,7 +134,8 @@ def _snapshots_1d(plt, run, out: Path) -> Path:
         ax.set_title(f"inclusions at t = {si(run.times[-1], 's')}")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("product fraction [-]")
-        fig.colorbar(sc, ax=ax, label="phase")
+        ax.set_ylim(-0.05, 1.05)
+        fig.colorbar(sc, ax=ax, label="product fraction [-]")
     for ax in flat[n:]:
         ax.set_visible(False)
     fig.savefig(out, dpi=110)
