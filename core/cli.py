@@ -16,17 +16,9 @@ import sys
 from pathlib import Path
 
 from .errors import SceneError, ShockmixError
+from .metadata import version
 
 DEFAULT_SCENE = "dupont-cylinder"
-
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("shockmix")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 def _run(args) -> int:
@@ -169,7 +161,7 @@ def _validate_coolprop(args) -> int:
 
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="shockmix", description="shockmix: shock-driven heterogeneous hydrodynamics (modified large-particles method)")
-    top.add_argument("--version", action="version", version=f"shockmix {_version()}")
+    top.add_argument("--version", action="version", version=f"shockmix {version()}")
     sub = top.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scene file or a built-in scene")
     run.add_argument("scene", nargs="?", default=DEFAULT_SCENE, help=f"scene file (YAML/JSON) or built-in name (default {DEFAULT_SCENE})")

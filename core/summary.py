@@ -2,7 +2,7 @@
 the lines ``shockmix run`` prints): steps, rejected steps, wall time; the conservation
 residual of every total with the boundary outflow apart; peak pressure and temperature
 over the accepted steps; anomalies counted by the kernels; per phase transition its
-yield; per probe its peaks.
+yield (and the mass all of them converted); per probe its peaks.
 
 Conservation: for each total ``Q`` (mass, momentum per axis, energy) the residual is
 ``Q(t) - Q(0) + outflow(t)`` with ``outflow`` the cumulative net outflow through the
@@ -23,7 +23,7 @@ import numpy as np
 UNITS = {
     "steps": "1", "rejected": "1", "wall": "s", "time": "s", "t_end": "s", "residual": "1", "outflow": "1",
     "at_time": "s", "position": "m", "p_max": "Pa", "t_p_max": "s", "T_max": "K", "t_T_max": "s",
-    "converted": "kg", "yield": "1", "count": "1",
+    "converted": "kg", "product_mass": "kg", "yield": "1", "count": "1",
 }
 #: units of the totals (per radian in curvilinear grids)
 TOTAL_UNITS = {"mass": "kg", "momentum": "kg m/s", "energy": "J"}
@@ -41,7 +41,8 @@ PEAK_T_EVERY = 10
 
 class Peaks:
     """Largest pressure [Pa] (every accepted step) and temperature [K] (every
-    :data:`PEAK_T_EVERY` steps) of the accepted states, with time and cell centre."""
+    :data:`PEAK_T_EVERY` steps, and at the probes every step: :func:`probe_temperature_peak`)
+    of the accepted states, with time and cell centre."""
 
     def __init__(self, grid):
         self.p = (-np.inf, np.nan, None)
@@ -109,8 +110,8 @@ def anomalies(d: dict) -> dict:
 
 
 def yields(sim, d: dict) -> dict:
-    """Per phase transition ``from->to``: product mass over the initial parent + product
-    mass at the end, and the mass converted by the transitions [kg] (all of them)."""
+    """Per phase transition ``from->to``: the product's mass at the end [kg] and its share of
+    the initial parent + product mass (the yield)."""
     diagrams = getattr(sim.scene, "phase_diagrams", None) or ()
     if not diagrams or "constituent_mass" not in d or not len(d["constituent_mass"]):
         return {}
@@ -119,7 +120,7 @@ def yields(sim, d: dict) -> dict:
     for cfg in diagrams:
         a, b = names.index(cfg.from_), names.index(cfg.to)
         total = m0[a] + m0[b]
-        out[f"{cfg.from_}->{cfg.to}"] = {"yield": float(mass[-1, b] / total) if total > 0 else float("nan"), "converted": float(np.sum(d["converted"]))}
+        out[f"{cfg.from_}->{cfg.to}"] = {"yield": float(mass[-1, b] / total) if total > 0 else float("nan"), "product_mass": float(mass[-1, b])}
     return out
 
 
@@ -143,9 +144,25 @@ def probe_peaks(sim, d: dict) -> dict:
     return out
 
 
+def probe_temperature_peak(sim, d: dict, peak):
+    """``peak`` (value, time, position) raised to the hottest probe reading where one is
+    hotter: probes are read every step, the domain's temperature every :data:`PEAK_T_EVERY`."""
+    if "probes" not in d or not len(d["probes"]):
+        return peak
+    from .simulation import PROBE_FIELDS
+
+    T = d["probes"][:, :, PROBE_FIELDS.index("T")]
+    if not np.isfinite(T).any() or not np.nanmax(T) > peak[0]:
+        return peak
+    n, k = np.unravel_index(int(np.nanargmax(T)), T.shape)
+    cell = sim.probe_cells[k]
+    return float(T[n, k]), float(d["time"][n]), [float(c[i - g]) for c, i, g in zip(sim.grid.centers, cell, sim.grid.ghosts)]
+
+
 def summarize(sim, d: dict) -> dict:
     """The summary of ``sim`` (its diagnostics ``d`` as :meth:`Diagnostics.as_dict` gives them)."""
     sim.peaks.update(sim)  # the final state's temperature
+    sim.peaks.T = probe_temperature_peak(sim, d, sim.peaks.T)
     out = {
         "axes": list(axis_names(sim.grid.geometry, sim.grid.ndim)),
         "steps": sim.n, "rejected": int(d["rejected"]), "wall": float(sim.wall), "time": float(sim.t), "t_end": float(sim.t_end),
@@ -155,6 +172,8 @@ def summarize(sim, d: dict) -> dict:
     for key, part in (("anomalies", anomalies(d)), ("yield", yields(sim, d)), ("probes", probe_peaks(sim, d))):
         if part:
             out[key] = part
+    if "converted" in d:
+        out["converted"] = float(np.sum(d["converted"]))  # by all phase transitions [kg]
     return out
 
 
@@ -194,7 +213,9 @@ def lines(summary: dict) -> list[str]:
     if s.get("anomalies"):
         out.append("anomalies (mixed cell-steps): " + ", ".join(f"{name.replace('_', ' ')} {entry['count']}" for name, entry in s["anomalies"].items()))
     for name, entry in s.get("yield", {}).items():
-        out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['converted']:.4g} kg converted)")
+        out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['product_mass']:.4g} kg of product)")
+    if "converted" in s:
+        out.append(f"mass converted by the phase transitions: {s['converted']:.4g} kg")
     for name, entry in s.get("probes", {}).items():
         parts = [f"p max {si(entry['p_max'], 'Pa')} at {si(entry['t_p_max'], 's')}"] if "p_max" in entry else []
         parts += [f"T max {entry['T_max']:.5g} K at {si(entry['t_T_max'], 's')}"] if "T_max" in entry else []

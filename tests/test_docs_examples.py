@@ -94,7 +94,7 @@ def test_scene_format_example_with_the_readme_overrides(tmp_path, monkeypatch, c
     with h5py.File("out.h5") as h5:
         times = [h5["snapshots"][n].attrs["time"] for n in sorted(h5["snapshots"])]
     assert times == [0.0, 0.1]  # output.times = [0.1] = t_end: the final snapshot, written once
-    assert main(["run", "my_scene.yaml", "--set", "output.times=[0.3]"]) == 2
+    assert main(["run", "my_scene.yaml", "--force", "--set", "output.times=[0.3]"]) == 2
     assert "output.times.0: 0.3 is not inside (0, t_end = 0.2]" in capsys.readouterr().err
 
 

@@ -83,7 +83,7 @@ def test_flagship_first_microsecond_summary(tmp_path, capsys):
     assert all(u not in (None, "unspecified") for u in units.values())
     assert set(s["conservation"]) == {"mass", "energy"}  # radial momentum has the hoop source
     assert s["conservation"]["mass"]["residual"] <= 1e-12 and s["conservation"]["energy"]["residual"] <= 1e-12
-    assert s["yield"]["graphite->diamond"] == {"yield": 0.0, "converted": 0.0}
+    assert s["yield"]["graphite->diamond"] == {"yield": 0.0, "product_mass": 0.0} and s["converted"] == 0.0
     assert set(s["probes"]) == {"axis", "mid-radius"}
     assert s["peaks"]["p"]["value"] > 1e10 and s["peaks"]["p"]["position"][0] > 0.01  # the detonation, outside the core
     assert "yield graphite->diamond: 0.00 %" in printed and "conservation residual" in printed and "probe axis:" in printed
@@ -103,6 +103,7 @@ def test_flagship_summary(tmp_path, capsys):
     assert c["mass"]["outflow_abs"] == pytest.approx(m0 - m1, rel=1e-10)  # what left through r = 30 mm
     assert 0.01 < c["mass"]["outflow"] < 0.1
     assert s["yield"]["graphite->diamond"]["yield"] > 0.9
+    assert s["converted"] == pytest.approx(s["yield"]["graphite->diamond"]["product_mass"], rel=1e-9)
     assert s["probes"]["mid-radius"]["p_max"] > 30e9
     assert s["peaks"]["p"]["value"] >= s["probes"]["axis"]["p_max"]
     assert np.isfinite(s["peaks"]["T"]["value"])

@@ -35,20 +35,12 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..errors import SceneError
+from ..metadata import version
 from ..simulation import PROBE_FIELDS
 from ..summary import summarize, unit_of
 from .checks import check_output_path, check_resumable
 from .xdmf import write_xdmf
 
-
-def version() -> str:
-    from importlib.metadata import PackageNotFoundError, version as dist_version
-
-    try:
-        return dist_version("shockmix")
-    except PackageNotFoundError:
-        return "unknown"
 
 #: unit of every dataset the run file holds, by name (the part before "/" for per-material
 #: fields); checkpoint and particle arrays by the same names
