@@ -76,6 +76,10 @@ def main(argv=None) -> str:
         f"Measured on main before this report's change (the issue 'A newcomer's first hour'): `shockmix run -o dupont.h5`",
         "with dupont.h5 present took 12.4 s to refuse (the simulation was built, and its kernels compiled, first).",
         "",
+        "The output-path refusals read only the command line and the scene file. The others need the validated",
+        "scene, so they first import numba, the pydantic scene models and every plugin module (the schema is built",
+        "from the installed plugins): about a second of imports on this machine, no compilation.",
+        "",
         markdown_table(["refusal", "runs used of run", "wall (median) [s]", "spread", "other load, max of used [cores]", "exit",
                         "message", f"<= {TARGET:g} s"], rows),
     ]

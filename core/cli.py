@@ -26,11 +26,11 @@ def _run(args) -> int:
 
     from rich.console import Console
 
-    from .io.checks import check_output_path, check_resumable
+    from .io.checks import check_output_path, check_resumable, check_resume_source
 
     early = _named_output_path(args)
-    if early and not args.resume and not args.dry_run:
-        check_output_path(early, force=args.force)  # before the plugins load
+    if early and not args.dry_run:  # before the plugins load
+        check_resume_source(early) if args.resume else check_output_path(early, force=args.force)
     from .registry import default_registry
     from .scene import load_scene
 

@@ -44,7 +44,7 @@ class CompileNotice:
             def on_start(self, ev):
                 cached = not isinstance(getattr(ev.data["dispatcher"], "_cache", None), NullCache)
                 if notice.show and (notice.kernels if cached else notice.per_run) == 0:
-                    notice.console.print(CACHED_NOTICE if cached else PER_RUN_NOTICE)
+                    notice.console.print(CACHED_NOTICE if cached else PER_RUN_NOTICE, soft_wrap=True)
                 if cached:
                     notice.kernels += 1
                 else:

@@ -23,14 +23,20 @@ def check_output_path(path, *, force: bool = False) -> Path:
     return path
 
 
+def check_resume_source(path) -> Path:
+    """Refuse to resume from a ``path`` that is not a file."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+    return path
+
+
 def check_resumable(path, scene) -> None:
     """Refuse to resume from ``path`` unless it holds a checkpoint of ``scene`` (equal but
     for :data:`RESUMABLE_KEYS`)."""
     import h5py
 
-    path = Path(path)
-    if not path.is_file():
-        raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+    path = check_resume_source(path)
     try:
         with h5py.File(path, "r") as h5:
             stored = json.loads(h5.attrs["scene"])
