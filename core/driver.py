@@ -12,8 +12,9 @@ from .signals import stop_between_steps
 from .simulation import Result, Simulation
 
 
-def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = False, resume: bool = False) -> Result:
-    """Run ``sim`` to its end, writing ``path`` (HDF5) when given."""
+def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = False, resume: bool = False, observer=None) -> Result:
+    """Run ``sim`` to its end, writing ``path`` (HDF5) when given; ``observer(sim)`` is
+    called after each accepted step."""
     run_file = None
     if path is not None:
         run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
@@ -28,6 +29,8 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
                 while sim.proceed:
                     try:
                         sim.step()
+                        if observer is not None:
+                            observer(sim)
                         if run_file is not None and sim.t in times:
                             run_file.write_snapshot(sim)
                             last_written = sim.n

@@ -134,7 +134,7 @@ def test_an_edit_to_an_inlined_helper_recompiles(tmp_path):
     pkg.mkdir(parents=True)
     (pkg / "__init__.py").write_text("")
     (pkg / "helper.py").write_text("from numba import njit\n\n@njit(inline='always')\ndef h():\n    return 1.0\n")
-    (pkg / "kernel.py").write_text("from numba import njit\nfrom .helper import h\n\n@njit(cache=True)\ndef k():\n    return h() + 1.0\n")
+    (pkg / "kernel.py").write_text("import shockmix.eos  # noqa: F401 (a plugin imports the API first)\nfrom numba import njit\nfrom .helper import h\n\n@njit(cache=True)\ndef k():\n    return h() + 1.0\n")
     info = site / "fakeplug-0.1.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fakeplug\nVersion: 0.1\n")

@@ -4,7 +4,6 @@ Layout::
 
     /                      attrs: shockmix_version, scene (JSON), plugins (JSON)
     /grid/x, /grid/y, /grid/z       cell centres [m]
-    /grid/nodes            node coordinates [m] of the XDMF sidecar (:func:`~shockmix.io.xdmf.node_coordinates`)
     /snapshots/NNNN        attrs: time [s], step, mass [kg], momentum [kg m/s] (per axis), energy [J]
         rho, u, ..., T     one dataset per requested field, shaped like the grid
         alpha/<material>   volume fraction per constituent (output field ``alpha``; likewise
@@ -14,8 +13,16 @@ Layout::
                            (product mass fraction [-])
     /checkpoint            the full float64 state (rho, W, E) of the latest snapshot,
                            attrs time, step, snapshot (next index), dt_history, for --resume
-    /diagnostics           time, dt, mass, momentum, energy per accepted step; probes
-                           (steps x probes x fields, attrs names, fields) with output.probes
+    /grid/nodes            node coordinates [m] of the XDMF sidecar (:func:`~shockmix.io.xdmf.node_coordinates`)
+    /diagnostics           time, dt, mass, momentum, energy per accepted step; boundary_flux
+                           (steps x [mass, momentum per axis, energy]: cumulative net outflow);
+                           probes (steps x probes x fields, attrs names, fields) with output.probes
+    /summary               the result summary (:mod:`shockmix.summary`): one scalar or vector
+                           dataset per entry, nested groups as in ``result.summary``; attrs
+                           json (the whole summary), axes
+
+Every dataset carries a ``units`` attribute (SI; "1" for dimensionless; extensive
+quantities are per radian in curvilinear grids).
 
 ``0000`` is the initial state and the last snapshot the final one. Each snapshot is
 flushed to disk with its checkpoint (a run killed between snapshots leaves a readable
@@ -32,38 +39,61 @@ import h5py
 import numpy as np
 
 from ..errors import SceneError
+from ..metadata import version
 from ..simulation import PROBE_FIELDS
+from ..summary import summarize, unit_of
+from .checks import check_output_path, check_resumable
 from .xdmf import node_coordinates, snapshot_xml, write_xdmf
 
 
-def version() -> str:
-    from importlib.metadata import PackageNotFoundError, version as dist_version
+#: unit of every dataset the run file holds, by name (the part before "/" for per-material
+#: fields); checkpoint and particle arrays by the same names
+UNITS = {
+    "x": "m", "y": "m", "z": "m", "rho": "kg/m^3", "u": "m/s", "v": "m/s", "w": "m/s", "W": "m/s", "p": "Pa",
+    "e": "J/kg", "E": "J/kg", "T": "K", "c": "m/s", "cf": "m/s", "alpha": "1", "Y": "1", "mass": "kg",
+    "time": "s", "dt": "s", "momentum": "kg m/s", "energy": "J", "boundary_flux": "kg | kg m/s (per axis) | J",
+    "probes": "Pa | kg/m^3 | K (attrs fields)", "constituent_mass": "kg", "initial_constituents": "kg",
+    "closure": "1 (columns: shockmix.mixture.STAT_KEYS)", "inclusions": "1", "converted": "kg",
+    "X": "1 | m^3/kg | J/kg (mixture layout: Y, phi, q per constituent; see shockmix.mixture)",
+    "positions": "m", "volume": "m^3", "material": "1", "phase": "1",
+    "inclusions_pos": "m", "inclusions_mass": "kg", "inclusions_mat": "1", "inclusions_prod": "1", "inclusions_frac": "1",
+    "inclusions_v": "m^3/kg", "inclusions_en": "J/kg", "inclusions_alive": "1",
+}
 
-    try:
-        return dist_version("shockmix")
-    except PackageNotFoundError:
-        return "unknown"
+
+def units_of(name: str) -> str:
+    """The ``units`` attribute of dataset ``name`` (:data:`UNITS`; "unspecified" for a name it lacks)."""
+    return UNITS.get(name.partition("/")[0], "unspecified")
 
 
-def writable(path: Path, force: bool) -> Path:
-    """``path`` if a run file may be created there, else a :class:`SceneError` saying why."""
-    given = repr(str(path))
-    if path.suffix == ".xdmf":
-        raise SceneError(f"{given} ends in .xdmf, the name of the run file's ParaView sidecar; use .h5", "output.path")
-    if path.is_dir():
-        raise SceneError(f"{given} is a directory; give a file name, e.g. {str(path / 'run.h5')!r}", "output.path")
-    if not path.parent.is_dir():
-        raise SceneError(f"the folder of {given}, {str(path.parent)!r}, does not exist", "output.path")
-    if path.exists() and not force:
-        raise SceneError(f"{given} exists; pass --force to overwrite it, or choose another path", "output.path")
-    return path
+def put(group, name: str, data, units: str | None = None):
+    """Create dataset ``name`` in ``group`` with its ``units`` attribute."""
+    ds = group.create_dataset(name, data=data)
+    ds.attrs["units"] = units or units_of(name)
+    return ds
+
+
+def write_summary(h5, summary: dict) -> None:
+    """Replace ``/summary`` with ``summary``: nested groups, one dataset per entry with its unit."""
+    if "summary" in h5:
+        del h5["summary"]
+    group = h5.create_group("summary")
+    group.attrs["json"] = json.dumps(summary)
+
+    def fill(g, mapping, keys):
+        for key, value in mapping.items():
+            if isinstance(value, dict):
+                fill(g.create_group(key.replace("/", "_")), value, (*keys, key))
+            elif isinstance(value, list) and value and isinstance(value[0], str):
+                g.attrs[key] = value
+            else:
+                put(g, key, np.asarray(value, dtype=np.int64 if isinstance(value, int) else float), unit_of((*keys, key)))
+
+    fill(group, summary, ())
 
 
 #: groups of the latest checkpoint, and the suffix of their successors while being written
 CHECKPOINT, DIAGNOSTICS, NEW = "checkpoint", "diagnostics", ".new"
-
-#: run keys that may differ between a stored run and its continuation
-RESUMABLE_KEYS = ("t_end", "max_steps")
 
 
 class RunFile:
@@ -76,7 +106,7 @@ class RunFile:
 
     @classmethod
     def create(cls, path, sim, *, force: bool = False) -> "RunFile":
-        path = writable(Path(path), force)
+        path = check_output_path(path, force=force)
         try:
             h5 = h5py.File(path, "w")
         except OSError as err:
@@ -86,8 +116,8 @@ class RunFile:
         h5.attrs["plugins"] = json.dumps([dict(zip(("name", "kind", "package", "version"), r)) for r in sim.registry.rows()])
         grid = h5.create_group("grid")
         for axis, x in zip("xyz", sim.grid.centers):
-            grid[axis] = x
-        grid["nodes"] = node_coordinates(sim.grid)
+            put(grid, axis, x)
+        put(grid, "nodes", node_coordinates(sim.grid), "m")
         h5.create_group("snapshots")
         out = sim.scene.output
         return cls(path, h5, out.fields, out.precision)
@@ -95,37 +125,29 @@ class RunFile:
     @classmethod
     def resume(cls, path, sim) -> "RunFile":
         """Reopen ``path`` and load its checkpoint into ``sim`` (the scenes must agree
-        on everything but :data:`RESUMABLE_KEYS`)."""
+        on everything but :data:`.checks.RESUMABLE_KEYS`)."""
         path = Path(path)
-        if not path.is_file():
-            raise SceneError(f"{path} does not exist: nothing to resume", "output.path")
+        check_resumable(path, sim.scene)
         try:
             h5 = h5py.File(path, "a")
         except OSError as err:
             raise SceneError(f"cannot open {str(path)!r} to resume: {err}", "output.path") from None
-        stored = json.loads(h5.attrs["scene"])
-        given = json.loads(sim.scene.model_dump_json())
-        for scene in (stored, given):
-            for key in RESUMABLE_KEYS:
-                scene["run"].pop(key)
-        if stored != given:
-            h5.close()
-            raise SceneError(f"the scene differs from the one stored in {path} (only run.t_end and run.max_steps may change on resume)", "output.path")
-        if "checkpoint" not in h5:
-            h5.close()
-            raise SceneError(f"{path} holds no checkpoint", "output.path")
         for name in (CHECKPOINT, DIAGNOSTICS):  # a successor a killed run left half written
             if name + NEW in h5:
                 del h5[name + NEW]
         ck = h5["checkpoint"]
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
         sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
+        if "peaks" in ck.attrs:
+            sim.peaks.load(json.loads(ck.attrs["peaks"]))
+            sim.wall = float(ck.attrs["wall"])
         if "nodes" not in h5["grid"]:  # a file written before the XDMF sidecar used node coordinates
-            h5["grid"]["nodes"] = node_coordinates(sim.grid)
+            put(h5["grid"], "nodes", node_coordinates(sim.grid), "m")
+        run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
         for name in list(h5["snapshots"]):
             if int(name) >= int(ck.attrs["snapshot"]):
                 del h5["snapshots"][name]
-        return cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
+        return run
 
     @property
     def n_snapshots(self) -> int:
@@ -138,11 +160,11 @@ class RunFile:
         totals = sim.totals()
         group.attrs.update(time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
         for name in sim.field_names(self.fields):  # "alpha" -> alpha/<material> per constituent
-            group.create_dataset(name, data=sim.field(name).astype(self.dtype))
+            put(group, name, sim.field(name).astype(self.dtype))
         if sim.inclusions is not None:
             inc = group.create_group("inclusions")
             for name, data in sim.inclusions.snapshot().items():
-                inc.create_dataset(name, data=data)
+                put(inc, name, data)
             inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
         self.xdmf_grids.append(snapshot_xml(self.path.name, group))
@@ -155,16 +177,15 @@ class RunFile:
         by the previous one is reused only after the flush that stops referencing it)."""
         ck = self.h5.create_group(CHECKPOINT + NEW)
         s, inner = sim.state, sim.grid.interior
-        ck["rho"], ck["W"], ck["E"] = s.rho[inner], np.moveaxis(s.W[(*inner, slice(None))], -1, 0), s.E[inner]
-        for key, value in sim.checkpoint_extras().items():
-            ck[key] = value
-        ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots)
+        for key, value in {"rho": s.rho[inner], "W": np.moveaxis(s.W[(*inner, slice(None))], -1, 0), "E": s.E[inner], **sim.checkpoint_extras()}.items():
+            put(ck, key, value)
+        ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots, peaks=json.dumps(sim.peaks.state()), wall=sim.wall)
         diag = self.h5.create_group(DIAGNOSTICS + NEW)
         d = sim.diagnostics.as_dict()
-        for key in ("time", "dt", "mass", "momentum", "energy"):
-            diag[key] = d[key]
+        for key in ("time", "dt", "mass", "momentum", "energy", "boundary_flux"):
+            put(diag, key, d[key])
         for key, value in sim.diagnostics_extras().items():
-            diag[key] = value
+            put(diag, key, value)
         if "probes" in diag:
             diag["probes"].attrs.update(names=json.dumps([p.name for p in sim.scene.output.probes]), fields=json.dumps(list(PROBE_FIELDS)))
         diag.attrs.update(rejected=d["rejected"], initial=sim.diagnostics.initial)
@@ -176,5 +197,6 @@ class RunFile:
         self.h5.flush()
 
     def close(self, sim) -> None:
+        write_summary(self.h5, summarize(sim, sim.diagnostics.as_dict()))
         write_xdmf(self.path, self.xdmf_grids)
         self.h5.close()
