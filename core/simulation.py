@@ -107,7 +107,7 @@ class Simulation:
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
         av = scene.numerics.artificial_viscosity
-        self.viscosity = np.array([av.a, av.b, av.expansion] if av else [0.0, 0.0, 0.0])
+        self.viscosity = np.array([av.a, av.b, av.expansion, av.strong_expansion] if av else [0.0, 0.0, 0.0, 0.0])
         self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
         #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
         self.mixture = Mixture(self, used_materials(scene)) if needs_mixture(scene) else None

@@ -7,6 +7,8 @@ candidate ``sim.candidate``; a stage whose admissibility check fails raises
 
 from __future__ import annotations
 
+import numpy as np
+
 from .errors import StepRejected
 from .kernels.boundary import fill_ghosts
 from .kernels.fields import internal_energy
@@ -34,6 +36,20 @@ def transported_fields(sim):
     if inc is None:
         return sim.state.rho, sim.Eb, sim.state.X
     return inc.rho_c, inc.Ec, inc.Xc
+
+
+def inadmissible_cell(sim, state) -> str:
+    """The first interior cell whose sound speed the EOS left NaN (inadmissible), with its
+    position and candidate state, for the rejection message."""
+    inner = sim.grid.interior
+    bad = np.argwhere(np.isnan(state.c[inner]))
+    if not len(bad):
+        return "cell unknown"
+    index = tuple(int(i) for i in bad[0])
+    cell = tuple(i + g for i, g in zip(index, sim.grid.ghosts))
+    where = ", ".join(f"{x[i]:.6g}" for x, i in zip(sim.grid.centers, index))
+    velocity = ", ".join(f"{w:.4g}" for w in state.W[cell])
+    return f"cell {index[:sim.grid.ndim]} at ({where}) m: rho = {state.rho[cell]:.4g}, e = {state.e[cell]:.4g}, p = {state.p[cell]:.4g}, velocity ({velocity})"
 
 
 class EulerStage:
@@ -97,7 +113,7 @@ class EOSStage:
         internal_energy(new.W, new.E, new.e)
         n_bad = sim.eos.update_state(new.rho, new.e, new.p, new.c)
         if n_bad:
-            raise StepRejected(f"{n_bad} cell(s) left the admissible states of the EOS")
+            raise StepRejected(f"{n_bad} cell(s) left the admissible states of the EOS, first {inadmissible_cell(sim, new)}")
 
 
 class FractionsStage:

@@ -127,12 +127,30 @@ class ArtificialViscosity(StrictModel):
     a: float = Field(0.9, ge=0.0, description="linear (sound-speed) coefficient in compression [-]")
     b: float = Field(0.5, ge=0.0, description="quadratic coefficient in compression [-]")
     expansion: float = Field(0.0, ge=0.0, description="linear coefficient in expansion [-]; 0 keeps q compression-only")
+    strong_expansion: float = Field(0.0, ge=0.0, description="coefficient s_x of the expansion term -s_x rho_f c_f du^2 / (du + c_f), which acts in expansions faster than sound [-]")
+
+
+#: the artificial viscosity of order-1 scenes whose ``numerics`` has no ``artificial_viscosity`` key
+#: (docs/numerics.md, "Default numerics": the coefficients that carry the stress suite)
+DEFAULT_VISCOSITY = {"a": 0.5, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.25}
 
 
 class NumericsConfig(StrictModel):
     order: Literal[1, 2] = Field(1, description="1: the large-particles method of the paper; 2: second-order variant")
     limiter: Literal["minmod", "mc", "van_leer", "superbee"] = Field("mc", description="slope limiter of the second-order variant")
-    artificial_viscosity: Optional[ArtificialViscosity] = None
+    artificial_viscosity: Optional[ArtificialViscosity] = Field(
+        None,
+        description=f"absent at order 1: {DEFAULT_VISCOSITY}; absent at order 2 (whose face Riemann problems dissipate) or null: none",
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_viscosity(cls, data):
+        """Order 1 without the key gets :data:`DEFAULT_VISCOSITY`: the paper's step amplifies
+        acoustic modes about a rest state without it (docs/numerics.md)."""
+        if isinstance(data, dict) and "artificial_viscosity" not in data and data.get("order", 1) == 1:
+            return {**data, "artificial_viscosity": DEFAULT_VISCOSITY}
+        return data
 
 
 class RunConfig(StrictModel):

@@ -52,7 +52,7 @@ from numba import njit, prange
 
 from .options import INLINE, PARALLEL
 from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
-from .split_step import _face_area, _offset, n_rows, pressure_force, row, transported
+from .split_step import _face_area, _offset, n_rows, pressure_force, row, transported, viscous_pressure
 
 @njit(**INLINE)
 def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
@@ -91,14 +91,10 @@ def _impedance(rho, c, iL, jL, kL, iR, jR, kR):
 @njit(**INLINE)
 def _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, limiter, av):
     """(p_f, u_f) of the sampled acoustic Riemann problem between reconstructed face
-    states, plus the optional artificial viscosity on p_f."""
+    states, and the artificial viscous pressure q of the face (added to p_f)."""
     z = _impedance(rho, c, iL, jL, kL, iR, jR, kR)
     pf, uf, _, _ = _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter)
-    du = W[iR, jR, kR, d] - W[iL, jL, kL, d]
-    if du < 0.0 and (av[0] > 0.0 or av[1] > 0.0):
-        c_f = 0.5 * (c[iL, jL, kL] + c[iR, jR, kR])
-        pf += 0.5 * (rho[iL, jL, kL] + rho[iR, jR, kR]) * (av[0] * c_f - av[1] * du) * (-du)
-    return pf, uf
+    return pf, uf, viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av)
 
 
 @njit(**INLINE)
@@ -131,9 +127,11 @@ def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, a
                 di, dj, dk = _offset(d)
                 a_lo = _face_area(area0, area1, area2, d, i)
                 a_hi = area0[i + 1] if d == 0 else a_lo
-                p_lo, w_lo = _acoustic_face(p, rho, c, cs, W, d, i - di, j - dj, k - dk, i, j, k, di, dj, dk, limiter, av)
-                p_hi, w_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, av)
-                Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p[i, j, k], a_lo, a_hi)
+                p_lo, w_lo, q_lo = _acoustic_face(p, rho, c, cs, W, d, i - di, j - dj, k - dk, i, j, k, di, dj, dk, limiter, av)
+                p_hi, w_hi, q_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, av)
+                p_lo += q_lo
+                p_hi += q_hi
+                Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p[i, j, k] + 0.5 * (q_lo + q_hi), a_lo, a_hi)
                 dE += p_hi * w_hi * a_hi - p_lo * w_lo * a_lo
             Eb[i, j, k] = E[i, j, k] - scale * dE
 

@@ -5,14 +5,17 @@ in finite-volume form on padded 3D arrays in Fortran order (x fastest), indexed
 For cell ``c`` with neighbours ``L``/``R`` along axis ``d``, face ``f`` between them:
 
   Euler    p_f = (p_L + p_R)/2 + q_f,  W_f = (W_L + W_R)/2                (W^n)
-           Wbar_d = W_d - dt/(rho V) [p_R' A_R - p_L' A_L - p_c (A_R - A_L)]
+           Wbar_d = W_d - dt/(rho V) [p_R' A_R - p_L' A_L - (p_c + q_c) (A_R - A_L)]
            Ebar   = E   - dt/(rho V) sum_d [p_f W_f,d A_f]_L^R
   Lagrange dM_f = rho_donor Wbar_f,d A_f dt,  Wbar_f = (Wbar_L + Wbar_R)/2,
            donor = upwind cell of the face
   final    rho^{n+1} V = rho V - sum_f dM_f
            rho^{n+1} V X^{n+1} = rho V Xbar - sum_f Xbar_donor dM_f   (X = W_d, E)
 
-The hoop term ``p_c (A_R - A_L)`` vanishes exactly in Cartesian grids.
+The hoop term ``(p_c + q_c) (A_R - A_L)`` vanishes exactly in Cartesian grids; its
+viscous part ``q_c = (q_L + q_R)/2`` (the mean of the cell's two face viscous pressures
+along the axis) makes q a scalar pressure in curvilinear grids too (without it q pushes
+inwards with q/r, and the cell on the axis never feels the mirrored inflow).
 ``dM[i, j, k, d]`` is the flux through the lower face of cell ``(i, j, k)`` along
 ``d``, positive along +d. Every face value is computed with its two cells in
 (lower, upper) order, so both cells of a face see the same bits and the sums
@@ -75,20 +78,19 @@ def transported(X, net, flux, new_mass):
 
 
 @njit(**INLINE)
-def _face_pressure(p, rho, c, W, d, iL, jL, kL, iR, jR, kR, av):
-    """Face pressure (p_L + p_R)/2 plus the artificial viscosity ``av = (a, b, a_x)``:
-    q = rho_f (a c_f + b |du|) |du| in compression (du < 0) and, when a_x > 0, the
-    linear acoustic term q = -a_x rho_f c_f du in expansion (du > 0)."""
-    pf = 0.5 * (p[iL, jL, kL] + p[iR, jR, kR])
+def viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av):
+    """Artificial viscous pressure q of a face [Pa], ``av = (a, b, a_x, s_x)``, du the jump
+    of the normal velocity: q = rho_f (a c_f + b |du|) |du| in compression (du < 0);
+    q = -rho_f c_f du (a_x + s_x du / (du + c_f)) in expansion (du > 0): a linear acoustic
+    term and one that grows to rho_f c_f du only in expansions faster than sound."""
     du = W[iR, jR, kR, d] - W[iL, jL, kL, d]
-    if (du < 0.0 and (av[0] > 0.0 or av[1] > 0.0)) or (du > 0.0 and av[2] > 0.0):
+    if (du < 0.0 and (av[0] > 0.0 or av[1] > 0.0)) or (du > 0.0 and (av[2] > 0.0 or av[3] > 0.0)):
         rho_f = 0.5 * (rho[iL, jL, kL] + rho[iR, jR, kR])
         c_f = 0.5 * (c[iL, jL, kL] + c[iR, jR, kR])
         if du < 0.0:
-            pf += rho_f * (av[0] * c_f - av[1] * du) * (-du)
-        else:
-            pf -= av[2] * rho_f * c_f * du
-    return pf
+            return rho_f * (av[0] * c_f - av[1] * du) * (-du)
+        return -rho_f * c_f * du * (av[2] + av[3] * du / (du + c_f))
+    return 0.0
 
 
 @njit(**PARALLEL)
@@ -110,11 +112,14 @@ def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb
                 di, dj, dk = _offset(d)
                 a_lo = _face_area(area0, area1, area2, d, i)
                 a_hi = area0[i + 1] if d == 0 else a_lo
-                p_lo = _face_pressure(p, rho, c, W, d, i - di, j - dj, k - dk, i, j, k, av)
-                p_hi = _face_pressure(p, rho, c, W, d, i, j, k, i + di, j + dj, k + dk, av)
+                q_lo = viscous_pressure(rho, c, W, d, i - di, j - dj, k - dk, i, j, k, av)
+                q_hi = viscous_pressure(rho, c, W, d, i, j, k, i + di, j + dj, k + dk, av)
+                p_lo = 0.5 * (p[i - di, j - dj, k - dk] + p[i, j, k]) + q_lo
+                p_hi = 0.5 * (p[i, j, k] + p[i + di, j + dj, k + dk]) + q_hi
                 w_lo = 0.5 * (W[i - di, j - dj, k - dk, d] + W[i, j, k, d])
                 w_hi = 0.5 * (W[i, j, k, d] + W[i + di, j + dj, k + dk, d])
-                Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p[i, j, k], a_lo, a_hi)
+                p_c = p[i, j, k] + 0.5 * (q_lo + q_hi)
+                Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p_c, a_lo, a_hi)
                 dE += p_hi * w_hi * a_hi - p_lo * w_lo * a_lo
             Eb[i, j, k] = E[i, j, k] - scale * dE
 
