@@ -111,6 +111,9 @@ def test_mixture_pulse_travels_at_woods_speed():
         "materials": {"water": WATER, "air": AIR},
         "initial": entries,
         "boundaries": {"x": ["periodic", "periodic"]},
+        # inviscid: the default viscosity's compression-only linear term damps the pulse's
+        # compression half and moves its centroid 2.2 % ahead (docs/numerics.md, "Default numerics")
+        "numerics": {"artificial_viscosity": None},
         "run": {"t_end": 1.0, "cfl": 0.4},
     }
     sim = shockmix.Simulation(shockmix.load_scene(scene))

@@ -11,7 +11,9 @@ from shockmix.cli import main
 
 def test_hdf5_layout(tmp_path, capsys):
     out = tmp_path / "sod.h5"
-    assert main(["run", "sod", "-o", str(out), "--set", "grid.cells=[100]", "--set", "output.fields=[rho,u,p,e,E]"]) == 0
+    # closed walls: the snapshots' mass is then conserved to round-off whatever leaks through an open side
+    sets = ["grid.cells=[100]", "output.fields=[rho,u,p,e,E]", "boundaries.x=[reflective,reflective]"]
+    assert main(["run", "sod", "-o", str(out), *[arg for s in sets for arg in ("--set", s)]]) == 0
     with h5py.File(out) as h5:
         names = sorted(h5["snapshots"])
         assert names == ["0000", "0001", "0002"]

@@ -249,6 +249,7 @@ def _catalogue() -> dict[str, Problem]:
     for speed in (500.0, 1000.0, 2000.0, 5000.0):
         p[f"copper-{speed / 1000:g}km/s"] = Problem(copper_impact(speed), hugoniot_error(speed), "p at the impact plane, N = 400")
     p["near-vacuum"] = Problem(tube((1.0, -5.0, 1.0), (1.0, 5.0, 1.0), 0.5, 0.1), riemann_l1, "L1(rho), N = 400")
+    p["vacuum-expansion"] = Problem(tube((1.0, 0.0, 1.0), (1e-5, 0.0, 1e-8), 0.5, 0.15), riemann_l1, "L1(rho), N = 400")
     p["sod-cfl-0.9"] = Problem(builtin("sod", "run.cfl=0.9"), riemann_l1, "L1(rho), N = 400")
     p["toro-3-cfl-0.9"] = Problem(builtin("toro-3", "run.cfl=0.9"), riemann_l1, "L1(rho), N = 400")
     return p
@@ -268,9 +269,10 @@ def admissible(sim) -> str:
     return ""
 
 
-def run_problem(name: str, numerics: Optional[dict] = None) -> Outcome:
-    """Run one problem of the catalogue (``numerics`` overrides the defaults)."""
-    problem = PROBLEMS[name]
+def run_problem(name: str, numerics: Optional[dict] = None, problem: Optional[Problem] = None) -> Outcome:
+    """Run the problem ``name`` of the catalogue, or ``problem`` under that name (``numerics``
+    replaces the scene's: ``{"artificial_viscosity": None}`` is the inviscid paper's method)."""
+    problem = problem or PROBLEMS[name]
     scene = dict(problem.scene)
     if numerics is not None:
         scene["numerics"] = numerics
