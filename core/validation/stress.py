@@ -289,3 +289,44 @@ def run_problem(name: str, numerics: Optional[dict] = None, problem: Optional[Pr
         return Outcome(name, False, sim.n, sim.t, reason=wrong, wall=time.perf_counter() - start)
     value, what = problem.error(sim)
     return Outcome(name, True, sim.n, sim.t, value, what, wall=time.perf_counter() - start)
+
+
+# ------------------------------------------------------------------ grid-scale modes
+def rest_state_growth(numerics: Optional[dict], cfl: float, cells=64, steps=400, gamma=1.4) -> float:
+    """Mean growth per step of max|u| of a gas at rest (rho = p = 1, periodic) seeded with
+    1e-8 c of white noise in u: > 0 where the step amplifies the rest state's modes."""
+    scene = {
+        "grid": {"cells": [cells], "lower": [0.0], "upper": [1.0]},
+        "materials": gas(gamma),
+        "initial": [{"material": "gas", "rho": 1.0, "p": 1.0}],
+        "boundaries": {"x": ["periodic", "periodic"]},
+        "run": {"t_end": 1e9, "cfl": cfl},
+    }
+    if numerics is not None:
+        scene["numerics"] = numerics
+    sim = Simulation(load_scene(scene))
+    s, inner = sim.state, sim.grid.interior
+    noise = 1e-8 * math.sqrt(gamma) * np.random.default_rng(1).standard_normal(cells)
+    s.W[(*inner, 0)] = noise[:, None, None]
+    s.E[inner] += 0.5 * noise[:, None, None] ** 2
+    sim._refresh(s)
+    start = np.abs(sim.field("u")).max()
+    for _ in range(steps):
+        sim.step()
+    return float((np.abs(sim.field("u")).max() / start) ** (1.0 / steps) - 1.0)
+
+
+def odd_even(sim, radius=0.2) -> float:
+    """Grid-scale (odd-even) content of the velocity of a 2D run inside ``radius`` of the
+    origin: the RMS of the 3-point high-pass (2 f_i - f_{i-1} - f_{i+1}) / 4 of u and v along
+    both axes, relative to the largest |u|, |v| of the grid (a smooth field gives O(dx^2))."""
+    x, y = np.meshgrid(*sim.grid.centers, indexing="ij")
+    inside = (np.hypot(x, y) < radius)[1:-1, 1:-1]
+    u, v = sim.field("u"), sim.field("v")
+    scale = max(np.abs(u).max(), np.abs(v).max())
+    worst = 0.0
+    for f in (u, v):
+        hx = (2 * f[1:-1, 1:-1] - f[2:, 1:-1] - f[:-2, 1:-1]) / 4
+        hy = (2 * f[1:-1, 1:-1] - f[1:-1, 2:] - f[1:-1, :-2]) / 4
+        worst = max(worst, float(np.sqrt(np.mean(hx[inside] ** 2 + hy[inside] ** 2)) / scale))
+    return worst

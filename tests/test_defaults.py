@@ -1,0 +1,52 @@
+"""Default numerics: order 1 without an ``artificial_viscosity`` key gets the default viscosity,
+which damps the rest state's acoustic modes that the inviscid step amplifies; the viscous
+pressure acts as a scalar pressure in curvilinear grids; a stop names the cell."""
+
+import pytest
+
+import shockmix
+from shockmix.errors import NumericalFailure
+from shockmix.schemas.scene import DEFAULT_VISCOSITY
+from shockmix.validation.stress import PROBLEMS, rest_state_growth, run_problem
+
+
+def viscosity(*overrides):
+    av = shockmix.load_scene("sod", list(overrides)).numerics.artificial_viscosity
+    return None if av is None else av.model_dump()
+
+
+def test_absent_key_gets_the_default_at_order_1_only():
+    assert viscosity() == DEFAULT_VISCOSITY
+    assert viscosity("numerics.order=1") == DEFAULT_VISCOSITY
+    assert viscosity("numerics.order=2") is None
+    assert viscosity("numerics.artificial_viscosity=null") is None
+    # a written key keeps the entries' former defaults: built-in scenes are unchanged
+    assert viscosity("numerics.artificial_viscosity={expansion: 0.5}") == {"a": 0.9, "b": 0.5, "expansion": 0.5, "strong_expansion": 0.0}
+    assert shockmix.load_scene("toro-3").numerics.artificial_viscosity.model_dump() == {"a": 0.9, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.0}
+
+
+@pytest.mark.parametrize("cfl", [0.4, 0.9])
+@pytest.mark.parametrize("gamma", [1.4, 5.0 / 3.0])
+def test_default_viscosity_damps_the_rest_state(cfl, gamma):
+    growth = rest_state_growth(None, cfl, gamma=gamma)
+    inviscid = rest_state_growth({"artificial_viscosity": None}, cfl, gamma=gamma)
+    print(f"rest state, gamma {gamma:.3g}, CFL {cfl}: {growth:+.3%} per step (inviscid {inviscid:+.3%})")
+    assert inviscid > 0.005
+    assert growth < 0.0
+
+
+def test_cylindrical_noh_runs_with_the_viscous_hoop_term():
+    """Cold (p0 = 1e-6) cylindrical implosion: it stopped at step 39 while q had no hoop part."""
+    outcome = run_problem("noh-cylindrical")
+    assert outcome.finished, outcome.reason
+    assert -0.1 <= outcome.error <= 0.0  # mean density behind the shock against 16
+
+
+def test_a_stop_names_the_cell_time_and_state():
+    scene = dict(PROBLEMS["toro-2"].scene, numerics={"artificial_viscosity": None})
+    with pytest.raises(NumericalFailure) as err:
+        shockmix.run(scene)
+    message = str(err.value)
+    print(message)
+    for part in ("step 33 at t = 0.0107", "cell (199,) at (0.49875) m", "rho = ", "e = -", "p = ", "velocity ("):
+        assert part in message
