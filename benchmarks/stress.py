@@ -1,7 +1,7 @@
 """Stress report: every problem of ``shockmix.validation.stress`` at the default numerics,
 beside the inviscid paper's method (the defaults before the stress suite), the rest-state
 growth per step and the grid-scale modes of ``sedov-2d``. Writes
-docs/validation/stress.md.  Run: ``python -m benchmarks.stress`` (about 5 minutes on 2 cores)."""
+docs/validation/stress.md.  Run: ``python -m benchmarks.stress`` (about 10 minutes on a loaded 2-core machine)."""
 
 from __future__ import annotations
 
@@ -16,6 +16,28 @@ from shockmix.validation.stress import PROBLEMS, odd_even, rest_state_growth, ru
 OUT = Path(__file__).resolve().parents[1] / "docs" / "validation" / "stress.md"
 #: the numerics of a scene without the key before the defaults changed: no viscosity
 INVISCID = {"artificial_viscosity": None}
+
+
+#: what each error measure means (the table's second column)
+NOTES = (
+    "- Toro 1–5, LeBlanc, the near-vacuum problems, Sod and Toro 3 at CFL 0.9: L1(rho) per unit",
+    "  length against the cell-averaged exact Riemann solution. `near-vacuum`: (1, -+5, 1), star",
+    "  pressure 2e-6; `vacuum-expansion`: (1, 0, 1) | (1e-5, 0, 1e-8).",
+    "- Woodward–Colella (reflective walls, t = 0.038): no exact solution; the peak density, about 6",
+    "  in converged solutions.",
+    "- Noh (gamma 5/3, u_r = -1, p0 = 1e-6, t = 0.6, shock at r = 0.2): the mean density over",
+    "  0.25–0.75 of the shock radius against 4, 16, 64. The first-order method's wall heating lowers",
+    "  the density next to the wall, axis or centre over several cells. There is no 1D spherical",
+    "  grid: spherical Noh runs on an axisymmetric (r, z) quarter plane with the radial velocity",
+    "  set through the `Simulation` (the scene format paints uniform velocities).",
+    "- Sedov 3D: one octant of a 32^3 Cartesian grid holding 1/8 of E = 1 J in its 2^3 corner cells; the shock",
+    "  radius against the similarity solution.",
+    "- water–air: the built-in `water-air-shock-tube` (multi-material, through the averaging",
+    "  stage) without its `numerics` key; L1(rho) [kg/m^3]. Cavitation: bubbly water (1 % air,",
+    "  1 bar) pulled apart at +-100 m/s; no exact solution: the largest air volume fraction.",
+    "- Copper (`mie_gruneisen`, `preset: copper`), symmetric impacts at 0.5–5 km/s: the mean",
+    "  pressure within 1 mm of the impact plane against the Hugoniot rho0 (c0 + s u_p) u_p.",
+)
 
 
 def cell(outcome) -> tuple[str, str]:
@@ -54,6 +76,7 @@ def main(argv=None) -> str:
         now, before = run_problem(name), run_problem(name, INVISCID)
         lines.append(f"| {name} | {problem.what} | {' | '.join(cell(now))} | {' | '.join(cell(before))} |")
         print(lines[-1], flush=True)
+    lines += ["", *NOTES]
     lines += [
         "",
         "Finished means `t_end` reached with positive finite density and finite pressure whose",

@@ -132,7 +132,7 @@ class ArtificialViscosity(StrictModel):
 
 #: the artificial viscosity of order-1 scenes whose ``numerics`` has no ``artificial_viscosity`` key
 #: (docs/numerics.md, "Default numerics": the coefficients that carry the stress suite)
-DEFAULT_VISCOSITY = {"a": 0.5, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.25}
+DEFAULT_VISCOSITY = {"a": 0.7, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.25}
 
 
 class NumericsConfig(StrictModel):

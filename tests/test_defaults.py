@@ -25,9 +25,8 @@ def test_absent_key_gets_the_default_at_order_1_only():
     assert shockmix.load_scene("toro-3").numerics.artificial_viscosity.model_dump() == {"a": 0.9, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.0}
 
 
-@pytest.mark.parametrize("cfl", [0.4, 0.9])
-@pytest.mark.parametrize("gamma", [1.4, 5.0 / 3.0])
-def test_default_viscosity_damps_the_rest_state(cfl, gamma):
+@pytest.mark.parametrize("gamma, cfl", [(1.4, 0.4), (1.4, 0.9), (5.0 / 3.0, 0.4), (5.0 / 3.0, 0.9), (3.0, 0.4)])
+def test_default_viscosity_damps_the_rest_state(gamma, cfl):
     growth = rest_state_growth(None, cfl, gamma=gamma)
     inviscid = rest_state_growth({"artificial_viscosity": None}, cfl, gamma=gamma)
     print(f"rest state, gamma {gamma:.3g}, CFL {cfl}: {growth:+.3%} per step (inviscid {inviscid:+.3%})")
