@@ -20,8 +20,8 @@ BOUNDS = {
     "woodward-colella": (4.0, 6.5),  # peak density
     "noh-planar": (-0.01, 0.01),
     "noh-cylindrical": (-0.1, 0.0),
-    "noh-spherical": (-0.6, 0.0),  # 40 x 40 here (the report: 80 x 80)
-    "sedov-3d": (-0.05, 0.05),  # 16^3 here (the report: 32^3)
+    "noh-spherical": (-0.5, 0.0),  # 60 x 60 here (the report: 80 x 80)
+    "sedov-3d": (0.0, 0.06),  # 24^3 here (the report: 32^3)
     "water-air": (0.0, 4.5),
     "water-air-cavitation": (0.5, 1.0),  # the air takes the cavity
     "copper-0.5km/s": (-1e-3, 1e-3),
@@ -34,8 +34,8 @@ BOUNDS = {
     "toro-3-cfl-0.9": (0.0, 1.135e-1),
 }
 COARSE = {
-    "noh-spherical": noh_spherical_scene(cells=40),
-    "sedov-3d": sedov_3d_scene(cells=16),
+    "noh-spherical": noh_spherical_scene(cells=60),
+    "sedov-3d": sedov_3d_scene(cells=24),
 }
 
 
