@@ -119,10 +119,12 @@ class BoundariesConfig(StrictModel):
 
 
 class ArtificialViscosity(StrictModel):
-    """Face viscous pressure q added to p_f in the Euler stage, with du the jump of the
-    normal velocity across the face: q = rho_f (a c_f + b |du|) |du| in compression
-    (du < 0); q = -expansion rho_f c_f du in expansion (du > 0), the linear part of the
-    acoustic Riemann solver's face pressure, which keeps near-vacuum rarefactions positive."""
+    """Face viscous pressure q added to p_f in the Euler stage (and, in curvilinear grids, its
+    cell mean to the hoop term), with du the jump of the normal velocity across the face:
+    q = rho_f (a c_f + b |du|) |du| in compression (du < 0); in expansion (du > 0)
+    q = -rho_f c_f du (expansion + strong_expansion du / (du + c_f)): a linear acoustic term
+    and one that acts only in expansions near or beyond the sound speed, which keeps
+    near-vacuum rarefactions positive."""
 
     a: float = Field(0.9, ge=0.0, description="linear (sound-speed) coefficient in compression [-]")
     b: float = Field(0.5, ge=0.0, description="quadratic coefficient in compression [-]")

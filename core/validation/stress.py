@@ -11,7 +11,6 @@ are ``tests/test_stress.py``. SI units where a material is physical, else dimens
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -46,7 +45,6 @@ class Outcome:
     error: float = math.nan
     what: str = ""
     reason: str = ""
-    wall: float = 0.0
 
 
 # ------------------------------------------------------------------ scenes
@@ -279,16 +277,15 @@ def run_problem(name: str, numerics: Optional[dict] = None, problem: Optional[Pr
     sim = Simulation(load_scene(scene))
     if problem.prepare is not None:
         problem.prepare(sim)
-    start = time.perf_counter()
     try:
         sim.run()
     except NumericalFailure as err:
-        return Outcome(name, False, sim.n, sim.t, reason=str(err), wall=time.perf_counter() - start)
+        return Outcome(name, False, sim.n, sim.t, reason=str(err))
     wrong = admissible(sim)
     if wrong:
-        return Outcome(name, False, sim.n, sim.t, reason=wrong, wall=time.perf_counter() - start)
+        return Outcome(name, False, sim.n, sim.t, reason=wrong)
     value, what = problem.error(sim)
-    return Outcome(name, True, sim.n, sim.t, value, what, wall=time.perf_counter() - start)
+    return Outcome(name, True, sim.n, sim.t, value, what)
 
 
 # ------------------------------------------------------------------ grid-scale modes
