@@ -147,7 +147,12 @@ def test_water_shock_tube_agrees_with_heos_itself():
     l1 = np.sum(np.abs(p - p_ref)) / np.sum(np.abs(p_ref))
     print(f"water shock tube, {ref.steps} steps: L1(p) relative to the HEOS run {l1:.2e}")
     assert table.steps == ref.steps and l1 <= 1e-4
-    assert p.max() > 5e7 and 0.5 < np.argmax(np.abs(np.diff(p))) / 200 < 1.0  # a right-going shock
+    # a right-going shock: a star plateau at x = 0.55 m whose half-way level to the right
+    # state is crossed right of it (the largest jump of p is the rarefaction head once the
+    # default viscosity has removed the post-shock oscillations)
+    star = p[110]
+    front = np.flatnonzero(p > 0.5 * (star + 1e5)).max() / 200
+    assert 1e6 < star < 1e8 and 0.55 < front < 1.0
 
 
 def test_direct_mode_is_refused_in_a_simulation():
