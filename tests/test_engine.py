@@ -65,7 +65,7 @@ import json, sys
 import numpy as np
 import shockmix, shockmix.simulation as S
 S.SERIAL_CELLS = 0  # thread even this small grid
-sim = shockmix.Simulation(shockmix.load_scene("dupont-cylinder-2d", ["grid.cells=[12, 24]", "run.t_end=2e-6"]))
+sim = shockmix.Simulation(shockmix.load_scene("dupont-cylinder-2d", ["grid.cells=[12, 24]", "run.t_end=2e-6", "output.times=[]"]))
 sim.run()
 s = sim.state
 P = sim.inclusions.particles
@@ -95,10 +95,11 @@ for _ in range(3):
     sim.step()
 misses, hits = 0, 0
 import sys
-for mod in list(sys.modules.values()):
-    for obj in list(vars(mod).values()) if hasattr(mod, "__dict__") else ():
-        stats = getattr(getattr(obj, "stats", None), "cache_misses", None)
-        if isinstance(obj, numba.core.registry.CPUDispatcher) and stats is not None and obj._cache.__class__.__name__ != "NullCache":
+for name, mod in list(sys.modules.items()):
+    if not name.startswith("shockmix"):  # shockmix, its plugins and the generated modules
+        continue
+    for obj in list(vars(mod).values()):
+        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj._cache.__class__.__name__ != "NullCache":
             misses += sum(obj.stats.cache_misses.values())
             hits += sum(obj.stats.cache_hits.values())
 print(json.dumps({"misses": misses, "hits": hits, "generated": sim.mixture.compiled.__name__}))

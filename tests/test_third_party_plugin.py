@@ -247,3 +247,35 @@ def test_scene_from_the_plugin(registry):
     result = shockmix.run(scene, registry=registry)
     assert result.time == pytest.approx(2e-5, rel=1e-12)
     assert np.isfinite(result.fields["p"]).all()
+
+
+def test_tait_takes_part_in_mixed_cells(registry):
+    """The third-party EOS beside a built-in one in mixed cells: a Tait-water column with an
+    air bubble region mixed 50/50, periodic, 200 steps. The generated kernels dispatch to the
+    plugin's kernels like to any built-in's: the closure converges in every mixed cell and
+    mass, energy and each constituent's mass are conserved to round-off."""
+    scene = {
+        "grid": {"cells": [64], "lower": [0.0], "upper": [1.0]},
+        "materials": {"water": {"eos": "tait"}, "air": {"eos": "ideal_gas", "gamma": 1.4}},
+        "initial": [
+            {"material": "water", "rho": 998.2, "p": 1e5},
+            {"constituents": [{"material": "water", "alpha": 0.5, "rho": 998.5}, {"material": "air", "alpha": 0.5, "rho": 1.5}],
+             "p": 2e5, "region": {"box": {"lower": [0.4], "upper": [0.6]}}},
+        ],
+        "boundaries": {"x": ["periodic", "periodic"]},
+        "numerics": {"artificial_viscosity": {"a": 0.9, "b": 0.5}},
+        "run": {"t_end": 1.0, "max_steps": 200},
+    }
+    sim = shockmix.Simulation(shockmix.load_scene(scene, registry=registry), registry)
+    assert [type(e).__name__ for e in sim.mixture.eos][0] == "TaitEOS"
+    result = sim.run()
+    d = result.diagnostics
+    c = d["closure"]
+    mass_drift = abs(d["mass"][-1] - d["initial"]["mass"]) / d["initial"]["mass"]
+    energy_drift = abs(d["energy"][-1] - d["initial"]["energy"]) / abs(d["initial"]["energy"])
+    constituents = np.abs(d["constituent_mass"][-1] - d["initial"]["constituent_mass"]).max() / d["initial"]["mass"]
+    print(f"\ntait + air: {result.steps} steps, mixed cells {c['mixed_cells'].min()}-{c['mixed_cells'].max()}, worst mismatch {c['mismatch'].max():.1e}, "
+          f"mass drift {mass_drift:.1e}, energy drift {energy_drift:.1e}, constituents {constituents:.1e}")
+    assert result.steps == 200 and c["mixed_cells"].min() >= 12
+    assert c["unconverged"].sum() == 0 and c["failed"].sum() == 0 and c["mismatch"].max() <= 1e-8
+    assert mass_drift <= 1e-13 and energy_drift <= 1e-12 and constituents <= 1e-13

@@ -86,6 +86,12 @@ def temperature_point(rho, e, params):
 
 
 @njit(**NJIT)
+def gruneisen_point(rho, e, params):
+    """Gamma = (1/rho) dp/de|_rho, constant here (the averaging stage of mixed cells uses it)."""
+    return params[3]
+
+
+@njit(**NJIT)
 def energy_point(rho, p, params):
     return cold_energy(rho, params) + (p - cold_pressure(rho, params)) / (params[3] * rho)
 
@@ -112,6 +118,7 @@ class TaitEOS(EquationOfState):
     sound_speed2_point = sound_speed2_point
     temperature_point = temperature_point
     energy_point = energy_point
+    gruneisen_point = gruneisen_point
     state_kernel = state_kernel
 
 
