@@ -34,7 +34,9 @@ def residuals(result, skip_radial=False):
 
 @pytest.mark.parametrize("order", [1, 2])
 def test_sod_transmissive_balances_and_the_momentum_outflow_is_the_pressure_difference(order):
-    result = shockmix.run("sod", output__path=None, grid__cells=[200], numerics__order=order)
+    # inviscid (the paper's method): the default viscosity's expansion term lets ~1e-19 of
+    # mass through the open sides ahead of the waves
+    result = shockmix.run("sod", output__path=None, grid__cells=[200], numerics__order=order, numerics__artificial_viscosity=None)
     assert max(residuals(result)) <= TOL
     # the waves stay inside: the boundary faces keep p = 1 (left) and 0.1 (right), u = 0
     flux = result.diagnostics["boundary_flux"][-1]

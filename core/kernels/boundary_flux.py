@@ -22,7 +22,7 @@ from numba import njit
 from .boundary import PERIODIC
 from .muscl import _acoustic_face, _face_values
 from .options import NJIT
-from .split_step import _donor, _face_area, _face_pressure, _offset
+from .split_step import _donor, _face_area, _offset, viscous_pressure
 
 
 @njit(**NJIT)
@@ -55,7 +55,7 @@ def boundary_outflow(rho, W, p, c, cs, Wb, Eb, dM, u_face, e_face, area0, area1,
                         area = _face_area(area0, area1, area2, d, i)
                         m = dM[i, j, k, d]
                         if limiter < 0:
-                            pf = _face_pressure(p, rho, c, W, d, iL, jL, kL, i, j, k, av)
+                            pf = 0.5 * (p[iL, jL, kL] + p[i, j, k]) + viscous_pressure(rho, c, W, d, iL, jL, kL, i, j, k, av)
                             wf = 0.5 * (W[iL, jL, kL, d] + W[i, j, k, d])
                             a, b, e = _donor(dM, d, i, j, k, di, dj, dk)
                             Ed = Eb[a, b, e]
@@ -63,7 +63,8 @@ def boundary_outflow(rho, W, p, c, cs, Wb, Eb, dM, u_face, e_face, area0, area1,
                             w1 = Wb[a, b, e, 1] if nd > 1 else 0.0
                             w2 = Wb[a, b, e, 2] if nd > 2 else 0.0
                         else:
-                            pf, wf = _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, i, j, k, di, dj, dk, limiter, av)
+                            pf, wf, q = _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, i, j, k, di, dj, dk, limiter, av)
+                            pf += q
                             Ed, w0, w1, w2 = _face_values(W, dM, u_face, e_face, d, i, j, k, di, dj, dk, limiter, nd)
                         out[0] += s * m
                         out[1] += s * (w0 * m)
