@@ -27,6 +27,12 @@ class PluginConflictError(ShockmixError):
     exit_code = 2
 
 
+class IncompatiblePluginError(ShockmixError):
+    """An installed plugin declares a plugin-API version (``SHOCKMIX_API``) this shockmix does not provide."""
+
+    exit_code = 2
+
+
 class NumericalFailure(ShockmixError):
     """The solver could not produce an admissible state (after retries with smaller steps)."""
 

@@ -1,7 +1,9 @@
 """Hook specifications of the ``shockmix`` plugin system (pluggy project name ``shockmix``).
 
 Every hook is registry-like: it takes no arguments and yields specs. A plugin module
-implements any subset and declares itself under the entry-point group ``shockmix``::
+implements any subset, imports only from :mod:`shockmix.plugin`, declares the API version
+it was written for (``SHOCKMIX_API = "1"``) and declares itself under the entry-point
+group ``shockmix``::
 
     [project.entry-points.shockmix]
     my_eos = "my_package.my_eos_module"
@@ -19,6 +21,15 @@ if TYPE_CHECKING:
     from .specs import ComponentSpec, SceneSpec
 
 PROJECT = "shockmix"
+#: the version of the plugin API (:mod:`shockmix.plugin`); a plugin module declares the one it
+#: was written for as ``SHOCKMIX_API`` (a string whose major part, before any ".", must match)
+API_VERSION = "1"
+
+
+def compatible(declared) -> bool:
+    """True when a plugin's declared ``SHOCKMIX_API`` has the major version of :data:`API_VERSION`."""
+    return str(declared).split(".")[0] == API_VERSION.split(".")[0]
+
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)
 

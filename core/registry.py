@@ -17,7 +17,7 @@ from typing import Iterable, Mapping
 import pluggy
 
 from . import hookspecs
-from .errors import PluginConflictError
+from .errors import IncompatiblePluginError, PluginConflictError
 from .specs import ComponentSpec, SceneSpec
 
 #: kind of component -> hook that yields it
@@ -54,6 +54,17 @@ def make_plugin_manager(
 BLOCK_ENV = "SHOCKMIX_BLOCK_PLUGINS"
 
 
+def _check_api(plugin, provider: "Provider") -> None:
+    """Refuse a plugin module whose declared ``SHOCKMIX_API`` is not :data:`~shockmix.hookspecs.API_VERSION`."""
+    declared = getattr(plugin, "SHOCKMIX_API", None)
+    if declared is not None and not hookspecs.compatible(declared):
+        raise IncompatiblePluginError(
+            f"plugin package {provider} ({getattr(plugin, '__name__', plugin)!s}) is written for shockmix plugin API "
+            f"{declared!r}, this shockmix provides {hookspecs.API_VERSION!r}; upgrade or uninstall {provider.package}, "
+            f"or block its entry point with {BLOCK_ENV}=<name>"
+        )
+
+
 def _check_tag(kind: str, spec, provider: "Provider") -> None:
     """An EOS spec's name must be the ``eos`` literal of its config model."""
     if kind != "eos":
@@ -84,6 +95,8 @@ class Registry:
     @classmethod
     def from_plugin_manager(cls, pm: pluggy.PluginManager) -> "Registry":
         dists = {id(plugin): Provider(dist.project_name, dist.version) for plugin, dist in pm.list_plugin_distinfo()}
+        for plugin in pm.get_plugins():
+            _check_api(plugin, dists.get(id(plugin), Provider(pm.get_name(plugin) or str(plugin), "unversioned")))
         components: dict[str, dict] = {}
         providers: dict[tuple[str, str], Provider] = {}
         for kind, hook_name in HOOKS.items():

@@ -13,6 +13,7 @@ from .kernels.fields import internal_energy
 from .kernels.muscl import euler_stage2, final_stage2, lagrange_stage2
 from .kernels.split_step import euler_stage, final_stage, lagrange_stage
 from .kernels.transport_fractions import transport_fractions
+from .stage_context import SourceStage, StageContext
 
 #: the final stage keeps density positive while at most this fraction of a cell's mass leaves it
 MAX_OUTFLOW_FRACTION = 0.5
@@ -175,11 +176,10 @@ def compose_stages(sim) -> tuple:
     stage, the EOS of pure cells and the averaging stage of mixed cells; with inclusions,
     the work share before and the particle move after the carrier's transport, and the
     phase transitions after the averaging stage when there are phase diagrams), then one stage
-    per entry of ``sources`` (built by its plugin), at the end or, when the stage names one
-    in its attribute ``before``, ahead of that stage. A source stage runs inside the step's
-    retry loop, after the EOS update of the candidate state, so it must depend only on the
-    accepted state, ``sim.t`` and ``dt``; one that defines ``limit_signal_speed(sim, state)``
-    may raise ``state.c``/``cf`` before each CFL estimate."""
+    per entry of ``sources``, built by its plugin from a
+    :class:`~shockmix.stage_context.StageContext` (the hooks it may define and what they see
+    are documented there), at the end or, when the stage names one in its attribute
+    ``before``, ahead of that stage."""
     if getattr(sim, "mixture", None) is None:
         split_step = (EulerStage(), LagrangeStage(), FinalStage(), BoundaryStage(), EOSStage())
     elif getattr(sim, "inclusions", None) is None:
@@ -191,8 +191,8 @@ def compose_stages(sim) -> tuple:
         ) + ((PhaseTransitionStage(sim),) if sim.inclusions.diagrams else ())
     stages = list(split_step)
     for cfg in getattr(sim.scene, "sources", ()):
-        stage = sim.registry["source"][cfg.type].build(cfg, sim)
+        ctx = StageContext(sim)
+        stage = SourceStage(sim.registry["source"][cfg.type].build(cfg, ctx), ctx)
         names = [s.name for s in stages]
-        before = getattr(stage, "before", None)
-        stages.insert(names.index(before) if before in names else len(stages), stage)
+        stages.insert(names.index(stage.before) if stage.before in names else len(stages), stage)
     return tuple(stages)

@@ -36,11 +36,12 @@ The viscosity sees this c only on the faces between unreacted cells and the firs
 burning one.
 
 The source is a stage after the EOS update of the candidate state (at t + dt) and
-re-applies itself to a state set from outside (``refresh``, at ``sim.t``).
+re-applies itself to a state set from outside (``refresh``, at ``ctx.t``); it sees the
+simulation only through its :class:`~shockmix.plugin.StageContext`.
 
 The initial state must hold the explosive as products at rho0 with e = E0/rho0: give
 its entries ``rho: rho0`` and ``p: p_v0``, the constant-volume explosion pressure
-(:func:`shockmix.plugins.eos.jwl.constant_volume_pressure`; TNT 8.3837e9 Pa); the source
+p_JWL(rho0, E0/rho0) (TNT 8.3837e9 Pa); the source
 reports the exact value otherwise. The burn scales the pressure of the whole cell, so in
 this form the explosive must be the scene's only material.
 
@@ -67,14 +68,9 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
-from shockmix.errors import SceneError, StepRejected
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.boundary import fill_ghosts
-from shockmix.kernels.options import NJIT
-from shockmix.plugins.eos.jwl import constant_volume_pressure
-from shockmix.scene import build_eos
-from shockmix.schemas import SourceConfig, StrictModel
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import NJIT, ComponentSpec, SceneError, SourceConfig, StageContext, StrictModel, hookimpl
+
+SHOCKMIX_API = "1"
 
 #: relative tolerance on the initial specific energy of the explosive against E0/rho0
 E0_RTOL = 1e-6
@@ -181,21 +177,21 @@ class BurnFront:
 
     name = "programmed_burn"
 
-    def __init__(self, sim, config: ProgrammedBurnConfig, D: float):
-        grid = sim.grid
+    def __init__(self, ctx: StageContext, config: ProgrammedBurnConfig, D: float):
+        grid = ctx.grid
         self.config, self.D = config, D
         self.rate = D / (config.width_cells * min(grid.spacing))
         t_a = np.zeros(grid.shape, order="F")
         t_a[grid.interior] = arrival_times(config, D, grid.mesh(), grid.cells3)
-        fill_ghosts(t_a, grid.ghosts, sim.boundary_kinds, -1)  # ghosts burn with the cells they mirror
+        ctx.fill_ghosts(t_a)  # ghosts burn with the cells they mirror
         self.t_arrival = t_a.reshape(-1, order="F")
 
 
 class ProgrammedBurnStage(BurnFront):
     """The burn of a single-material explosive: p = F p_JWL."""
 
-    def __init__(self, sim, config: ProgrammedBurnConfig, D: float, omega: float):
-        super().__init__(sim, config, D)
+    def __init__(self, ctx: StageContext, config: ProgrammedBurnConfig, D: float, omega: float):
+        super().__init__(ctx, config, D)
         self.omega = omega
         self.summary = f"programmed burn of {config.material!r} at D = {D:g} m/s: p = F p_JWL, F ramped over {config.width_cells:g} cells"
         self.unburnt = None
@@ -204,11 +200,11 @@ class ProgrammedBurnStage(BurnFront):
         flat = [a.reshape(-1, order="F") for a in (state.rho, state.p, state.c)]
         self.unburnt = apply_burn(self.t_arrival, t, self.rate, self.omega, self.D, *flat)
 
-    def run(self, sim, dt):
-        self._apply(sim.candidate, sim.t + dt)
+    def run(self, ctx: StageContext):
+        self._apply(ctx.state, ctx.t + ctx.dt)
 
-    def refresh(self, sim, state):
-        self._apply(state, sim.t)
+    def refresh(self, ctx: StageContext):
+        self._apply(ctx.state, ctx.t)
 
 
 class ProductsBurnStage(BurnFront):
@@ -217,30 +213,31 @@ class ProductsBurnStage(BurnFront):
 
     before = "averaging"
 
-    def __init__(self, sim, config: ProgrammedBurnConfig, D: float):
-        super().__init__(sim, config, D)
+    def __init__(self, ctx: StageContext, config: ProgrammedBurnConfig, D: float):
+        super().__init__(ctx, config, D)
         self.converting = 0
-        m = sim.mixture
-        self.src, self.dst = m.index[config.material], m.index[config.products]
+        self.nm = ctx.n_materials
+        self.src, self.dst = ctx.material_index(config.material), ctx.material_index(config.products)
         self.summary = (
             f"programmed burn of {config.material!r} into {config.products!r} at D = {D:g} m/s: mass transfer ramped over "
             f"{config.width_cells:g} cells (before the averaging stage)"
         )
 
-    def run(self, sim, dt):
-        new = sim.candidate
-        self.converting = convert_burnt(self.t_arrival, sim.t, sim.t + dt, self.rate, new.X, sim.mixture.nm, self.src, self.dst, self.D, new.cf)
+    def run(self, ctx: StageContext):
+        new = ctx.state
+        self.converting = convert_burnt(self.t_arrival, ctx.t, ctx.t + ctx.dt, self.rate, new.X, self.nm, self.src, self.dst, self.D, new.signal_speed)
 
-    def refresh(self, sim, state):
-        self.limit_signal_speed(sim, state)
+    def refresh(self, ctx: StageContext):
+        self.limit_signal_speed(ctx)
 
-    def limit_signal_speed(self, sim, state):
+    def limit_signal_speed(self, ctx: StageContext):
         """cf >= D where unreacted explosive remains (called before each CFL estimate)."""
-        convert_burnt(self.t_arrival, sim.t, sim.t, self.rate, state.X, sim.mixture.nm, self.src, self.dst, self.D, state.cf)
+        state = ctx.state
+        convert_burnt(self.t_arrival, ctx.t, ctx.t, self.rate, state.X, self.nm, self.src, self.dst, self.D, state.signal_speed)
 
 
-def _check_initiation(sim, config: ProgrammedBurnConfig, key: str) -> None:
-    n = sim.grid.ndim
+def _check_initiation(ctx: StageContext, config: ProgrammedBurnConfig, key: str) -> None:
+    n = ctx.grid.ndim
     for j, point in enumerate(config.origin):
         if len(point) != n:
             raise SceneError(f"needs {n} entries, one per axis", f"{key}.origin.{j}")
@@ -252,23 +249,23 @@ def _check_initiation(sim, config: ProgrammedBurnConfig, key: str) -> None:
             raise SceneError("the normal must not be zero", f"{key}.plane.normal")
 
 
-def _index(sim, config) -> int:
-    return next(i for i, c in enumerate(sim.scene.sources) if c is config)
+def _index(ctx: StageContext, config) -> int:
+    return next(i for i, c in enumerate(ctx.scene.sources) if c is config)
 
 
-def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
+def build(config: ProgrammedBurnConfig, ctx: StageContext) -> ProgrammedBurnStage:
     """Validate against the scene (the keys ``sources.<i>.*`` and ``initial.<j>.*``) and
     return the stage."""
-    key = f"sources.{_index(sim, config)}"
-    scene, name = sim.scene, config.material
+    key = f"sources.{_index(ctx, config)}"
+    scene, name = ctx.scene, config.material
     if name not in scene.materials:
         raise SceneError(f"unknown material {name!r}; the scene defines {sorted(scene.materials)}", f"{key}.material")
     material = scene.materials[name]
     if config.products is not None:
-        return _build_products_burn(sim, config, key)
+        return _build_products_burn(ctx, config, key)
     if material.eos != "jwl":
         raise SceneError(f"material {name!r} has eos: {material.eos}; programmed_burn needs a jwl material", f"{key}.material")
-    if name != sim.material:
+    if ctx.multi_material or ctx.materials != (name,):
         raise SceneError(
             f"programmed_burn needs {name!r} as the scene's only material (burning one constituent of a multi-material scene is not supported yet)",
             f"{key}.material",
@@ -276,8 +273,8 @@ def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
     D = config.detonation_velocity if config.detonation_velocity is not None else material.D_CJ
     if D is None:
         raise SceneError(f"material {name!r} records no D_CJ; give detonation_velocity", f"{key}.detonation_velocity")
-    _check_initiation(sim, config, key)
-    eos = build_eos(material, sim.registry)
+    _check_initiation(ctx, config, key)
+    eos = ctx.make_eos(material)
     e0 = material.E0 / material.rho0
     for j, entry in enumerate(scene.initial):
         if entry.material != name:
@@ -288,15 +285,15 @@ def build(config: ProgrammedBurnConfig, sim) -> ProgrammedBurnStage:
         if not math.isclose(e, e0, rel_tol=E0_RTOL):
             raise SceneError(
                 f"the explosive {name!r} must start as products holding e = E0/rho0 = {e0!r} J/kg: give p = "
-                f"{constant_volume_pressure(material)!r} Pa (p_JWL(rho0, E0/rho0); the burn shows 0 until it arrives), got {entry.p!r}",
+                f"{float(eos.pressure(material.rho0, e0))!r} Pa (p_JWL(rho0, E0/rho0); the burn shows 0 until it arrives), got {entry.p!r}",
                 f"initial.{j}.p",
             )
-    return ProgrammedBurnStage(sim, config, float(D), material.omega)
+    return ProgrammedBurnStage(ctx, config, float(D), material.omega)
 
 
-def _build_products_burn(sim, config: ProgrammedBurnConfig, key: str) -> ProductsBurnStage:
+def _build_products_burn(ctx: StageContext, config: ProgrammedBurnConfig, key: str) -> ProductsBurnStage:
     """The multi-material form: ``material`` unreacted, ``products`` a jwl material."""
-    scene = sim.scene
+    scene = ctx.scene
     name = config.products
     if name not in scene.materials:
         raise SceneError(f"unknown material {name!r}; the scene defines {sorted(scene.materials)}", f"{key}.products")
@@ -308,8 +305,8 @@ def _build_products_burn(sim, config: ProgrammedBurnConfig, key: str) -> Product
     D = config.detonation_velocity if config.detonation_velocity is not None else products.D_CJ
     if D is None:
         raise SceneError(f"material {name!r} records no D_CJ; give detonation_velocity", f"{key}.detonation_velocity")
-    _check_initiation(sim, config, key)
-    return ProductsBurnStage(sim, config, float(D))
+    _check_initiation(ctx, config, key)
+    return ProductsBurnStage(ctx, config, float(D))
 
 
 @hookimpl

@@ -1,0 +1,128 @@
+"""``shockmix.plugin``: the public plugin API, the one module a plugin imports from.
+
+Everything a plugin package (built-in or third-party) may use is exported here; every other
+module of ``shockmix`` is internal and may change without notice. A plugin module declares
+the API version it was written against and implements any of the hooks
+(:mod:`shockmix.hookspecs`)::
+
+    from shockmix.plugin import ComponentSpec, EOSConfig, hookimpl
+
+    SHOCKMIX_API = "1"          # checked by the registry: an incompatible plugin is refused
+
+    @hookimpl
+    def shockmix_eos():
+        yield ComponentSpec("my_eos", MyEOSConfig, build, "one-line summary")
+
+The registry refuses a plugin module whose ``SHOCKMIX_API`` has another major version than
+:data:`API_VERSION`, naming its package (a module that declares none is loaded as written
+for the current version).
+
+Contracts, by kind of component (``ComponentSpec(name, config_model, build, summary)``):
+
+* **EOS** (hook ``shockmix_eos``): ``config_model`` subclasses :class:`EOSConfig` with the tag
+  ``eos: Literal["<name>"]``; ``build(config)`` returns an :class:`EquationOfState` whose
+  class binds the numba kernels of :data:`EOS_KERNELS` (``class MyEOS(EquationOfState,
+  kernels=globals())``; see :mod:`shockmix.eos` for their signatures and units).
+  :func:`store_state` is the admissibility check of a ``state_kernel`` loop.
+* **Closure rule** (hook ``shockmix_closures``): ``config_model`` subclasses
+  :class:`ClosureConfig` with the tag ``rule: Literal["<name>"]``; ``build(config)``
+  returns a :class:`ClosureRule` whose ``solve`` numba function has the signature
+  documented in :mod:`shockmix.mixture` and returns one of :data:`CONVERGED`,
+  :data:`UNCONVERGED`, :data:`FAILED`; :func:`bisection_point` and :func:`safeguarded`
+  are the core's bracket helpers.
+* **Phase diagram** (hook ``shockmix_phase_diagrams``): ``config_model`` subclasses
+  :class:`StrictModel` with the tag ``type: Literal["<name>"]`` and the fields ``from_``
+  (alias ``from``) and ``to`` (material names); ``build(config)`` returns an object
+  following :class:`PhaseDiagram`.
+* **Source** (hook ``shockmix_sources``): ``config_model`` subclasses :class:`SourceConfig`
+  with the tag ``type: Literal["<name>"]``; ``build(config, ctx)`` receives a
+  :class:`StageContext` and returns a stage (hooks ``run(ctx)``, optional ``refresh(ctx)``
+  and ``limit_signal_speed(ctx)``, attributes ``name``, ``summary``, optional ``before``).
+* **Scene** (hook ``shockmix_scenes``): :class:`SceneSpec(name, load, summary)` whose
+  ``load()`` returns the raw scene mapping.
+
+Numba options: decorate kernels with ``@njit(**NJIT)`` (cached on disk) and helpers
+called from kernels with ``@njit(**INLINE)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numpy as np
+from numba import njit
+
+from .api import make_eos
+from .eos import KERNELS as EOS_KERNELS
+from .eos import Bounds, EquationOfState, admissible_sound_speed
+from .errors import NumericalFailure, SceneError, ShockmixError, StepRejected
+from .hookspecs import API_VERSION, compatible, hookimpl
+from .kernels.mixture import CONVERGED, FAILED, MAX_MATERIALS, UNCONVERGED, bisection_point, safeguarded
+from .kernels.options import INLINE, NJIT
+from .mixture import ClosureRule
+from .specs import ComponentSpec, SceneSpec
+from .stage_context import StageContext, StageState
+from shockmix.schemas import ClosureConfig, EOSConfig, SourceConfig, StrictModel
+
+@njit(**INLINE)
+def store_state(k, rho, p, c2, p_out, c_out):
+    """Store the state of element ``k`` of a ``state_kernel`` loop: ``p_out[k] = p`` and
+    ``c_out[k] = sqrt(c2)`` where the state is admissible (rho > 0, finite p, c^2 >= 0), else
+    nan; returns 1 for an inadmissible state, else 0 (their sum is the kernel's ``n_bad``)."""
+    p_out[k] = p
+    c_out[k] = admissible_sound_speed(rho, p, c2)
+    return 1 if math.isnan(c_out[k]) else 0
+
+
+class PhaseDiagram(Protocol):
+    """What a phase-diagram plugin's ``build(config)`` returns. Kernels (numba, scalar,
+    ``params`` last; the core passes them to its own kernels as first-class functions):
+
+    * ``transform_step_point(p, T, x, dt, params) -> x_new``: the product's mass fraction
+      [-] after ``dt`` [s] at pressure ``p`` [Pa] and temperature ``T`` [K];
+    * ``transform_point(rho_from, e_from, params_from, params_to) -> (rho_to, e_to)``: the
+      state [kg/m^3, J/kg] of converted mass (nan where there is none).
+    """
+
+    #: float64 parameters of ``transform_step_point``
+    params: np.ndarray
+
+    def bind(self, eos_from: EquationOfState, eos_to: EquationOfState) -> "PhaseDiagram":
+        """A copy bound to the scene's EOS objects of the parent and product materials
+        (their ``params`` are the ``params_from``, ``params_to`` of ``transform_point``)."""
+
+
+__all__ = [
+    "API_VERSION",
+    "Bounds",
+    "CONVERGED",
+    "ClosureConfig",
+    "ClosureRule",
+    "ComponentSpec",
+    "EOSConfig",
+    "EOS_KERNELS",
+    "EquationOfState",
+    "FAILED",
+    "INLINE",
+    "MAX_MATERIALS",
+    "NJIT",
+    "NumericalFailure",
+    "PhaseDiagram",
+    "SceneError",
+    "SceneSpec",
+    "ShockmixError",
+    "SourceConfig",
+    "StageContext",
+    "StageState",
+    "StepRejected",
+    "StrictModel",
+    "UNCONVERGED",
+    "admissible_sound_speed",
+    "bisection_point",
+    "compatible",
+    "hookimpl",
+    "make_eos",
+    "safeguarded",
+    "store_state",
+]
