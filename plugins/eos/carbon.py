@@ -75,11 +75,9 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from shockmix.eos import Bounds, EquationOfState
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, NJIT, hookimpl, store_state
+
+SHOCKMIX_API = "1"
 
 #: molar mass of carbon [kg/mol] (BurnMan, via the reference table)
 MOLAR_MASS = 0.0120107
@@ -191,19 +189,10 @@ def state_kernel(rho, e, prm, p_out, c_out):
     n_bad = 0
     for i in range(rho.size):
         r = rho[i]
-        if not r > 0.0:
-            p_out[i] = math.nan
-            c_out[i] = math.nan
-            n_bad += 1
-            continue
-        p = pressure_point(r, e[i], prm)
-        c2 = sound_speed2_point(r, e[i], prm)
-        p_out[i] = p
-        if c2 >= 0.0 and math.isfinite(p) and math.isfinite(c2):
-            c_out[i] = math.sqrt(c2)
+        if not r > 0.0:  # the Vinet isotherm is undefined there
+            n_bad += store_state(i, r, math.nan, math.nan, p_out, c_out)
         else:
-            c_out[i] = math.nan
-            n_bad += 1
+            n_bad += store_state(i, r, pressure_point(r, e[i], prm), sound_speed2_point(r, e[i], prm), p_out, c_out)
     return n_bad
 
 

@@ -47,11 +47,9 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field, model_validator
 
-from shockmix.eos import Bounds, EquationOfState, admissible_sound_speed
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import INLINE, NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+
+SHOCKMIX_API = "1"
 
 # params layout: [rho0, A, B, R1, R2, omega, cv]
 
@@ -140,10 +138,7 @@ def state_kernel(rho, e, params, p_out, c_out):
     n_bad = 0
     for i in range(rho.size):
         p, c2 = _p_c2(rho[i], e[i], params)
-        p_out[i] = p
-        c_out[i] = admissible_sound_speed(rho[i], p, c2)
-        if math.isnan(c_out[i]):
-            n_bad += 1
+        n_bad += store_state(i, rho[i], p, c2, p_out, c_out)
     return n_bad
 
 

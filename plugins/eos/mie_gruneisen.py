@@ -65,11 +65,9 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from shockmix.eos import Bounds, EquationOfState, admissible_sound_speed
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import INLINE, NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+
+SHOCKMIX_API = "1"
 
 # params layout: [rho0, c0, s, gamma0, b, cv, T0]   (b = 0 for gamma_form rho_constant)
 
@@ -213,10 +211,7 @@ def state_kernel(rho, e, params, p_out, c_out):
     n_bad = 0
     for i in range(rho.size):
         p, c2 = _p_c2(rho[i], e[i], params)
-        p_out[i] = p
-        c_out[i] = admissible_sound_speed(rho[i], p, c2)
-        if math.isnan(c_out[i]):
-            n_bad += 1
+        n_bad += store_state(i, rho[i], p, c2, p_out, c_out)
     return n_bad
 
 

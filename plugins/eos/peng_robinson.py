@@ -39,11 +39,9 @@ import numpy as np
 from numba import njit
 from pydantic import Field, field_validator
 
-from shockmix.eos import Bounds, EquationOfState
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import INLINE, NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+
+SHOCKMIX_API = "1"
 
 R_GAS = 8.314462618  # J/(mol K), CODATA 2018 (exact since the 2019 SI)
 OMEGA_A = 0.45723552892138218  # Peng & Robinson's 0.45724, the exact root
@@ -187,13 +185,7 @@ def state_kernel(rho, e, params, p_out, c_out):
         r = rho[i]
         T = _temperature(r, e[i], params)
         p, _, cv, dpdT, dpdrho = _state(r, T, params)
-        c2 = dpdrho + T * dpdT * dpdT / (r * r * cv)
-        p_out[i] = p
-        if r > 0.0 and c2 >= 0.0 and math.isfinite(p):
-            c_out[i] = math.sqrt(c2)
-        else:
-            c_out[i] = math.nan
-            n_bad += 1
+        n_bad += store_state(i, r, p, dpdrho + T * dpdT * dpdT / (r * r * cv), p_out, c_out)
     return n_bad
 
 

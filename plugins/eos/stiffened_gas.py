@@ -7,8 +7,7 @@
 with ratio of specific heats ``gamma`` [-], stiffening pressure ``p_inf`` [Pa],
 heat of formation ``q`` [J/kg] and constant-volume heat capacity ``cv`` [J/(kg K)].
 Admissible states: rho > 0 and p > -p_inf, i.e. e > q + p_inf / rho; Gruneisen
-parameter gamma - 1. With p_inf = q = 0 it is the ideal gas,
-whose plugin reuses these kernels.
+parameter gamma - 1. With p_inf = q = 0 it is the ideal gas.
 """
 
 from __future__ import annotations
@@ -20,11 +19,9 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from shockmix.eos import EquationOfState, admissible_sound_speed
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import ComponentSpec, EOSConfig, EquationOfState, NJIT, hookimpl, store_state
+
+SHOCKMIX_API = "1"
 
 # params layout: [gamma, p_inf, q, cv]
 
@@ -60,11 +57,7 @@ def state_kernel(rho, e, params, p_out, c_out):
     n_bad = 0
     for i in range(rho.size):
         p = (gamma - 1.0) * rho[i] * (e[i] - q) - gamma * p_inf
-        c2 = gamma * (p + p_inf) / rho[i]
-        p_out[i] = p
-        c_out[i] = admissible_sound_speed(rho[i], p, c2)
-        if math.isnan(c_out[i]):
-            n_bad += 1
+        n_bad += store_state(i, rho[i], p, gamma * (p + p_inf) / rho[i], p_out, c_out)
     return n_bad
 
 

@@ -57,7 +57,7 @@ re-solved at the cell's unchanged total internal energy does exactly that.
 Interface of the built object (:class:`GraphiteDiamond`):
 
 numba kernels (scalar, ``params`` last, callable from another kernel; pass them as
-first-class function arguments or import them from this module):
+first-class function arguments; ``transform_point`` is built per bound EOS pair):
 
 * ``equilibrium_pressure_point(T, params) -> p_eq``
 * ``beyond_point(p, T, params) -> bool``
@@ -76,6 +76,7 @@ budget), ``bind(eos_from, eos_to)`` (a copy bound to a scene's own carbon EOS ob
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal, Optional
@@ -84,11 +85,12 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field
 
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import NJIT
-from shockmix.plugins.eos import carbon
-from shockmix.schemas import StrictModel
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import NJIT, ComponentSpec, StrictModel, hookimpl, make_eos
+
+SHOCKMIX_API = "1"
+
+#: where the carbon EOS parameter arrays hold their density bounds [kg/m^3]
+RHO_BOUNDS = (11, 12)
 
 #: equilibrium lines as (P0 [Pa] at T = 0 K, slope [Pa/K])
 LINES = {
@@ -131,48 +133,57 @@ def transform_step_point(p, T, x, dt, params):
     return x - (1.0 - x) * math.expm1(-rate * dt)
 
 
-@njit(**NJIT)
-def transform_point(rho_from, e_from, params_from, params_to):
-    """(rho_to, e_to) of a parcel converted at its pressure, enthalpy conserved; nan where
-    diamond's density bracket holds no solution."""
-    p = carbon.pressure_point(rho_from, e_from, params_from)
-    h = e_from + p / rho_from
-    lo, hi = params_to[11], params_to[12]
-    f_lo = carbon.pressure_point(lo, h - p / lo, params_to) - p
-    f_hi = carbon.pressure_point(hi, h - p / hi, params_to) - p
-    if not (f_lo <= 0.0 and f_hi >= 0.0):
-        return math.nan, math.nan
-    r = params_to[0] * (1.0 + p / params_to[1])
-    if not (lo < r < hi):
-        r = 0.5 * (lo + hi)
-    for _ in range(100):
-        e = h - p / r
-        f = carbon.pressure_point(r, e, params_to) - p
-        if f > 0.0:
-            hi = r
-        else:
-            lo = r
-        df = carbon.sound_speed2_point(r, e, params_to)  # d p_D(r, h - p/r) / dr
-        r_new = r - f / df if df > 0.0 else 0.5 * (lo + hi)
-        if not (lo < r_new < hi):
-            r_new = 0.5 * (lo + hi)
-        if abs(r_new - r) <= 1e-15 * r:
+@functools.lru_cache(maxsize=None)
+def transform_kernel(pressure_from, pressure_to, sound_speed2_to):
+    """``transform_point`` for the bound EOS kernels (pressure of the parent, pressure and c^2
+    of the product; compiled once per process and kernels: numba caches no closure). The
+    product's parameter array follows the carbon EOS layout: rho0, K0 at 0, 1 (the Newton
+    guess) and the density bounds at :data:`RHO_BOUNDS` (the bracket)."""
+    lo_at, hi_at = RHO_BOUNDS
+
+    @njit(nogil=True, error_model="numpy")
+    def transform_point(rho_from, e_from, params_from, params_to):
+        """(rho_to, e_to) of a parcel converted at its pressure, enthalpy conserved; nan where
+        the product's density bracket holds no solution."""
+        p = pressure_from(rho_from, e_from, params_from)
+        h = e_from + p / rho_from
+        lo, hi = params_to[lo_at], params_to[hi_at]
+        f_lo = pressure_to(lo, h - p / lo, params_to) - p
+        f_hi = pressure_to(hi, h - p / hi, params_to) - p
+        if not (f_lo <= 0.0 and f_hi >= 0.0):
+            return math.nan, math.nan
+        r = params_to[0] * (1.0 + p / params_to[1])
+        if not (lo < r < hi):
+            r = 0.5 * (lo + hi)
+        for _ in range(100):
+            e = h - p / r
+            f = pressure_to(r, e, params_to) - p
+            if f > 0.0:
+                hi = r
+            else:
+                lo = r
+            df = sound_speed2_to(r, e, params_to)  # d p_D(r, h - p/r) / dr
+            r_new = r - f / df if df > 0.0 else 0.5 * (lo + hi)
+            if not (lo < r_new < hi):
+                r_new = 0.5 * (lo + hi)
+            if abs(r_new - r) <= 1e-15 * r:
+                r = r_new
+                break
             r = r_new
-            break
-        r = r_new
-    return r, e_from + p * (1.0 / rho_from - 1.0 / r)
+        return r, e_from + p * (1.0 / rho_from - 1.0 / r)
+
+    @njit(nogil=True, error_model="numpy")
+    def transform_array(rho, e, params_from, params_to, rho_out, e_out):
+        for i in range(rho.size):
+            rho_out[i], e_out[i] = transform_point(rho[i], e[i], params_from, params_to)
+
+    return transform_point, transform_array
 
 
 @njit(**NJIT)
 def _step_array(p, T, x, dt, params, out):
     for i in range(p.size):
         out[i] = transform_step_point(p[i], T[i], x[i], dt[i], params)
-
-
-@njit(**NJIT)
-def _transform_array(rho, e, params_from, params_to, rho_out, e_out):
-    for i in range(rho.size):
-        rho_out[i], e_out[i] = transform_point(rho[i], e[i], params_from, params_to)
 
 
 def _flat(*arrays):
@@ -227,18 +238,20 @@ class GraphiteDiamond:
     equilibrium_pressure_point = staticmethod(equilibrium_pressure_point)
     beyond_point = staticmethod(beyond_point)
     transform_step_point = staticmethod(transform_step_point)
-    transform_point = staticmethod(transform_point)
 
     def __init__(self, config: GraphiteDiamondConfig, eos_from=None, eos_to=None):
         self.config = config
         p0, slope = LINES[config.boundary]
         rate = math.inf if config.rate is None else config.rate
         self.params = np.array([p0, slope, config.overpressure, rate], dtype=np.float64)
-        self.eos_from = eos_from if eos_from is not None else carbon.build(carbon.GraphiteConfig(eos="graphite"))
-        self.eos_to = eos_to if eos_to is not None else carbon.build(carbon.DiamondConfig(eos="diamond"))
+        self.eos_from = eos_from if eos_from is not None else make_eos({"eos": "graphite"})
+        self.eos_to = eos_to if eos_to is not None else make_eos({"eos": "diamond"})
         for eos, tag in ((self.eos_from, "graphite"), (self.eos_to, "diamond")):
-            if not (isinstance(eos, carbon.CarbonEOS) and eos.name == tag):
+            if eos.name != tag:
                 raise TypeError(f"graphite_diamond needs a carbon {tag} EOS, got {eos!r}")
+        kernels = type(self.eos_from).pressure_point, type(self.eos_to).pressure_point, type(self.eos_to).sound_speed2_point
+        #: the numba kernel ``transform_point(rho_from, e_from, params_from, params_to)`` (see the module docstring)
+        self.transform_point, self._transform_array = transform_kernel(*kernels)
 
     @property
     def params_from(self) -> np.ndarray:
@@ -278,7 +291,7 @@ class GraphiteDiamond:
         intensive result does not depend on the mass; :meth:`conversion` gives the budget."""
         shape, (_, rho, e) = _flat(mass, rho_from, e_from)
         rho_to, e_to = np.empty(rho.size), np.empty(rho.size)
-        _transform_array(rho, e, self.params_from, self.params_to, rho_to, e_to)
+        self._transform_array(rho, e, self.params_from, self.params_to, rho_to, e_to)
         return rho_to.reshape(shape), e_to.reshape(shape)
 
     def conversion(self, mass, rho_from, e_from) -> Conversion:

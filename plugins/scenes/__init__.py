@@ -9,8 +9,9 @@ from importlib import resources
 
 import yaml
 
-from shockmix.hookspecs import hookimpl
-from shockmix.specs import SceneSpec
+from shockmix.plugin import SceneSpec, hookimpl
+
+SHOCKMIX_API = "1"
 
 
 def _loader(name: str):
