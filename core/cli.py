@@ -76,6 +76,12 @@ def _validate_coolprop(args) -> int:
     return validate_coolprop(args)
 
 
+def _new_plugin(args) -> int:
+    from .plugin_template import main as new_plugin
+
+    return new_plugin(args)
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="shockmix", description=__doc__.splitlines()[0])
     sub = top.add_subparsers(dest="command", required=True)
@@ -102,6 +108,11 @@ def parser() -> argparse.ArgumentParser:
     coolprop.add_argument("--out", default="validation-coolprop", help="report folder: summary.md, summary.csv, errors.csv.gz, PNGs (default ./validation-coolprop)")
     coolprop.add_argument("--size", choices=["small", "default"], default="default", help="table and state-grid size (small: a quick check)")
     coolprop.set_defaults(func=_validate_coolprop)
+    new = sub.add_parser("new-plugin", help="write a plugin package skeleton with its tests (see shockmix.plugin_template)")
+    new.add_argument("kind", choices=["eos", "closure", "phase_diagram", "source"])
+    new.add_argument("name", help="component name (lower case, digits, _)")
+    new.add_argument("--dir", default=".", help="where to write shockmix-<name>/ (default .)")
+    new.set_defaults(func=_new_plugin)
     return top
 
 

@@ -41,6 +41,13 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
 * **Scene** (hook ``shockmix_scenes``): :class:`SceneSpec(name, load, summary)` whose
   ``load()`` returns the raw scene mapping.
 
+Scene pieces: :class:`Region` (``box``, ``sphere``, ``cylinder``, ``annulus``: a
+config field for the cells a component acts on; ``region.shape.contains(ctx.grid.mesh())``).
+
+Public modules besides this one: :mod:`shockmix.validation` (the validation tools, e.g.
+:func:`shockmix.validation.fits.stiffened_gas_fit`). Nothing else of ``shockmix`` is
+public to plugins; a test walks the imports of the built-in plugins to keep it so.
+
 Numba options: decorate kernels with ``@njit(**NJIT)`` (cached on disk) and helpers
 called from kernels with ``@njit(**INLINE)``.
 """
@@ -64,6 +71,7 @@ from .mixture import ClosureRule
 from .specs import ComponentSpec, SceneSpec
 from .stage_context import StageContext, StageState
 from shockmix.schemas import ClosureConfig, EOSConfig, SourceConfig, StrictModel
+from shockmix.schemas.regions import Region
 
 @njit(**INLINE)
 def store_state(k, rho, p, c2, p_out, c_out):
@@ -109,6 +117,7 @@ __all__ = [
     "NJIT",
     "NumericalFailure",
     "PhaseDiagram",
+    "Region",
     "SceneError",
     "SceneSpec",
     "ShockmixError",

@@ -39,7 +39,9 @@ class StageState:
     Fortran order (ghost cells included): density ``rho`` [kg/m^3], specific internal
     energy ``e`` [J/kg], pressure ``p`` [Pa], sound speed ``c`` [m/s] and
     ``signal_speed`` [m/s], the speed the CFL estimate reads (``c`` in single-material
-    scenes, the frozen speed ``cf`` in multi-material ones). Multi-material scenes add
+    scenes, the frozen speed ``cf`` in multi-material ones), specific total energy ``E``
+    [J/kg] (a source that changes ``e`` changes ``E`` alike, and refreshes ``p`` and ``c``
+    through its material's EOS). Multi-material scenes add
     ``X[i, j, k, q]``: for material slot ``m`` of ``M`` (:meth:`StageContext.material_index`)
     the mass fraction at ``q = m``, the volume per unit mixture mass at ``q = M + m``
     [m^3/kg] and the constituent energy per unit mixture mass at ``q = 2 M + m`` [J/kg]
@@ -47,6 +49,7 @@ class StageState:
 
     rho: np.ndarray
     e: np.ndarray
+    E: np.ndarray
     p: np.ndarray
     c: np.ndarray
     signal_speed: np.ndarray
@@ -54,7 +57,7 @@ class StageState:
 
     @classmethod
     def of(cls, state) -> "StageState":
-        return cls(state.rho, state.e, state.p, state.c, state.c if state.cf is None else state.cf, state.X)
+        return cls(state.rho, state.e, state.E, state.p, state.c, state.c if state.cf is None else state.cf, state.X)
 
 
 class StageContext:

@@ -3,7 +3,7 @@ against CoolProp's Helmholtz-energy backend (HEOS) over a grid of states.
 
 Models: the ``coolprop`` table (at the chosen size, for each ``--fluid``); ``ideal_gas``
 for air and nitrogen (gamma = 1.4, c_v = R_s / 0.4); ``stiffened_gas`` fitted to liquid
-water at 1e5 Pa, 300 K (:func:`shockmix.plugins.eos.fits.stiffened_gas_fit`);
+water at 1e5 Pa, 300 K (:func:`shockmix.validation.fits.stiffened_gas_fit`);
 ``peng_robinson`` for methane and CO2.
 
 States (per fluid, from HEOS' (p, T) flash; n x n per region, log-spaced in p):
@@ -87,9 +87,17 @@ class Result:
 
 
 def _cp():
-    from shockmix.plugins.eos.coolprop_fluid import _coolprop
+    import CoolProp.CoolProp as CP
 
-    return _coolprop()
+    return CP
+
+
+def _coolprop_config(registry=None):
+    """The config model of the installed ``coolprop`` EOS (its table sizes, fluid names and
+    default T_min), from the registry: the core imports no plugin."""
+    from shockmix.registry import default_registry
+
+    return (registry or default_registry()).eos["coolprop"].config_model
 
 
 def state_grid(fluid: str, n: int, T_min: float) -> dict[str, States]:
@@ -155,18 +163,18 @@ def hem_sound_speed(AS, CP, rho, e, p) -> float:
 
 
 def _evaluate(eos, states: States, offset: float, model, fluid, region, info=None) -> Result:
-    e = states.e + offset
-    import shockmix.plugins.eos.coolprop_fluid as cp_mod
+    from shockmix.errors import NumericalFailure
 
+    e = states.e + offset
     p, c, T = (np.full(states.p.size, np.nan) for _ in range(3))
     for k, (name, arr) in enumerate((("pressure", p), ("sound_speed", c), ("temperature", T))):
         try:
             arr[:] = getattr(eos, name)(states.rho, e)
-        except cp_mod.OutOfTableError:  # evaluate one by one: nan where out of the table
+        except NumericalFailure:  # out of the table: evaluate one by one, nan where out
             for i in range(states.p.size):
                 try:
                     arr[i] = getattr(eos, name)(states.rho[i], e[i])
-                except cp_mod.OutOfTableError:
+                except NumericalFailure:
                     arr[i] = math.nan
     return Result(model, fluid, region, states, p, c, T, info or {})
 
@@ -182,26 +190,26 @@ def energy_offset(eos, fluid: str) -> float:
 def run(fluids=("Water",), size: str = "default", out: Path | None = None, log=print) -> list[Result]:
     """Run the suite; write the report into ``out`` when given. Returns every Result."""
     import shockmix
-    from shockmix.plugins.eos import coolprop_fluid as cpf
-    from shockmix.plugins.eos.fits import stiffened_gas_fit
+
+    from .fits import stiffened_gas_fit
 
     n = GRID[size]
-    settings = cpf.TableSettings(**cpf.SIZES[size])
+    coolprop_model = _coolprop_config()
+    table = coolprop_model.SIZES[size]
     results: list[Result] = []
     grids: dict[str, dict] = {}
     t_min: dict[str, float] = {}
 
     def grid(fluid):
         if fluid not in grids:
-            CP = cpf._coolprop()
-            t_min[fluid] = cpf._default_tmin(cpf._HEOS(CP, fluid))
+            t_min[fluid] = coolprop_model.default_T_min(fluid)
             grids[fluid] = state_grid(fluid, n, t_min[fluid])
         return grids[fluid]
 
     for name in fluids:
-        fluid = cpf.canonical_fluid(name)
+        fluid = coolprop_model.canonical_fluid(name)
         start = time.perf_counter()
-        eos = shockmix.make_eos({"eos": "coolprop", "fluid": fluid, "table": settings.model_dump()})
+        eos = shockmix.make_eos({"eos": "coolprop", "fluid": fluid, "table": table})
         load = time.perf_counter() - start
         info = dict(eos.info, load_seconds=load, size_mb=eos.params.nbytes / 2**20, settings=size)
         log(f"coolprop table {fluid} ({size}): {info['nodes']} nodes, {info['size_mb']:.1f} MiB, built in {info['build_seconds']:.1f} s")
@@ -374,7 +382,6 @@ def reference_registry(registry=None):
     registry against HEOS itself; compare it with ``Simulation(scene)`` (the table)."""
     from types import MappingProxyType
 
-    from shockmix.plugins.eos import coolprop_fluid as cpf
     from shockmix.registry import Registry, default_registry
     from shockmix.specs import ComponentSpec
 
@@ -382,7 +389,9 @@ def reference_registry(registry=None):
     spec = registry.eos["coolprop"]
 
     def build_direct(config):
-        return cpf.CoolPropDirectEOS(config, cpf.canonical_fluid(config.fluid), allow_time_steps=True)
+        eos = spec.build(config.model_copy(update={"mode": "direct"}))
+        eos.allow_time_steps = True
+        return eos
 
     eos = dict(registry.eos, coolprop=ComponentSpec(spec.name, spec.config_model, build_direct, "HEOS per cell and step (validation only)"))
     components = dict(registry.components, eos=MappingProxyType(eos))
