@@ -2,7 +2,7 @@
 
 The package ``shockmix-<name>`` (import name ``shockmix_<name>``) holds one component of
 the kind (``eos``, ``closure``, ``phase_diagram`` or ``source``) named ``<name>``, a demo
-scene ``<name>-demo`` and its tests; it imports only :mod:`shockmix.plugin` and installs
+scene ``<name>-demo`` (``_`` written ``-``) and its tests; it imports only :mod:`shockmix.plugin` and installs
 with ``pip install -e shockmix-<name>``. The templates are ``shockmix/templates/<kind>``
 (``string.Template`` files, ``${...}`` placeholders).
 """
@@ -16,7 +16,7 @@ from string import Template
 
 from .errors import SceneError
 
-#: kind -> (one-line summary of the skeleton's component, its class-name suffixes)
+#: kind -> one-line summary of the skeleton's component
 KINDS = {
     "eos": "Noble-Abel gas, p = (gamma - 1) rho e / (1 - b rho)",
     "closure": "no relaxation: constituents keep their transported volumes and energies",
@@ -31,7 +31,7 @@ def placeholders(kind: str, name: str) -> dict[str, str]:
     camel = "".join(part.capitalize() for part in name.split("_"))
     return {
         "kind": kind, "name": name, "dist": "shockmix-" + name.replace("_", "-"), "package": "shockmix_" + name,
-        "title": f"shockmix-{name.replace('_', '-')}", "summary": KINDS[kind],
+        "title": f"shockmix-{name.replace('_', '-')}", "summary": KINDS[kind], "scene": f"{name.replace('_', '-')}-demo",
         "config": camel + "Config", "stage": camel + "Stage", "diagram": camel + "Diagram", "eos_class": camel + "EOS",
     }
 

@@ -43,12 +43,9 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from shockmix.eos import EquationOfState
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec, SceneSpec
+from shockmix.plugin import NJIT, ComponentSpec, EOSConfig, EquationOfState, SceneSpec, hookimpl
 
+SHOCKMIX_API = "1"
 __version__ = "0.1"
 
 # params layout: [rho0, K0, n, Gamma, cv, T0]
