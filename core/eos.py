@@ -47,6 +47,28 @@ def admissible_sound_speed(rho, p, c2):
     return math.nan
 
 
+@njit(**INLINE)
+def store_state(k, rho, p, c2, p_out, c_out):
+    """Store the state of element ``k`` of a ``state_kernel`` loop: ``p_out[k] = p`` and
+    ``c_out[k] = sqrt(c2)`` where the state is admissible (rho > 0, finite p, c^2 >= 0), else
+    nan; returns 1 for an inadmissible state, else 0 (their sum is the kernel's ``n_bad``)."""
+    p_out[k] = p
+    c_out[k] = admissible_sound_speed(rho, p, c2)
+    return 1 if math.isnan(c_out[k]) else 0
+
+
+@njit(**INLINE)
+def state_loop(p_c2, rho, e, params, p_out, c_out):
+    """The body of a ``state_kernel`` whose EOS has a kernel ``p_c2(rho, e, params) -> (p, c^2)``:
+    ``return state_loop(p_c2, rho, e, params, p_out, c_out)`` (inlined into the plugin's own
+    cached kernel, which numba caches as it takes no function argument itself)."""
+    n_bad = 0
+    for i in range(rho.size):
+        p, c2 = p_c2(rho[i], e[i], params)
+        n_bad += store_state(i, rho[i], p, c2, p_out, c_out)
+    return n_bad
+
+
 @njit(nogil=True, error_model="numpy")
 def _map_point(fn, a, b, params, out):
     for i in range(a.size):

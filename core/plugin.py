@@ -23,7 +23,9 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
   ``eos: Literal["<name>"]``; ``build(config)`` returns an :class:`EquationOfState` whose
   class binds the numba kernels of :data:`EOS_KERNELS` (``class MyEOS(EquationOfState,
   kernels=globals())``; see :mod:`shockmix.eos` for their signatures and units).
-  :func:`store_state` is the admissibility check of a ``state_kernel`` loop.
+  :func:`store_state` is the admissibility check of a ``state_kernel`` loop (and
+  :func:`state_loop` the whole loop over a kernel returning ``(p, c^2)``), and
+  :func:`newton_step` the safeguarded step of a bracketed scalar Newton solve.
 * **Closure rule** (hook ``shockmix_closures``): ``config_model`` subclasses
   :class:`ClosureConfig` with the tag ``rule: Literal["<name>"]``; ``build(config)``
   returns a :class:`ClosureRule` whose ``solve`` numba function has the signature
@@ -54,34 +56,23 @@ called from kernels with ``@njit(**INLINE)``.
 
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
-from numba import njit
 
 from .api import make_eos
 from .eos import KERNELS as EOS_KERNELS
-from .eos import Bounds, EquationOfState, admissible_sound_speed
+from .eos import Bounds, EquationOfState, admissible_sound_speed, state_loop, store_state
 from .errors import NumericalFailure, SceneError, ShockmixError, StepRejected
 from .hookspecs import API_VERSION, compatible, hookimpl
 from .kernels.mixture import CONVERGED, FAILED, MAX_MATERIALS, UNCONVERGED, bisection_point, safeguarded
 from .kernels.options import INLINE, NJIT
+from .kernels.roots import newton_step
 from .mixture import ClosureRule
 from .specs import ComponentSpec, SceneSpec
 from .stage_context import StageContext, StageState
 from shockmix.schemas import ClosureConfig, EOSConfig, SourceConfig, StrictModel
 from shockmix.schemas.regions import Region
-
-@njit(**INLINE)
-def store_state(k, rho, p, c2, p_out, c_out):
-    """Store the state of element ``k`` of a ``state_kernel`` loop: ``p_out[k] = p`` and
-    ``c_out[k] = sqrt(c2)`` where the state is admissible (rho > 0, finite p, c^2 >= 0), else
-    nan; returns 1 for an inadmissible state, else 0 (their sum is the kernel's ``n_bad``)."""
-    p_out[k] = p
-    c_out[k] = admissible_sound_speed(rho, p, c2)
-    return 1 if math.isnan(c_out[k]) else 0
-
 
 class PhaseDiagram(Protocol):
     """What a phase-diagram plugin's ``build(config)`` returns. Kernels (numba, scalar,
@@ -132,6 +123,8 @@ __all__ = [
     "compatible",
     "hookimpl",
     "make_eos",
+    "newton_step",
     "safeguarded",
+    "state_loop",
     "store_state",
 ]

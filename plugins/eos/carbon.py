@@ -73,9 +73,9 @@ from typing import Literal
 
 import numpy as np
 from numba import njit
-from pydantic import Field
+from pydantic import Field, create_model
 
-from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, NJIT, hookimpl, store_state
+from shockmix.plugin import INLINE, Bounds, ComponentSpec, EOSConfig, EquationOfState, NJIT, hookimpl, newton_step, store_state
 
 SHOCKMIX_API = "1"
 
@@ -197,13 +197,18 @@ def state_kernel(rho, e, prm, p_out, c_out):
 
 
 # ------------------------------------------------------------------ (rho, T) functions
+@njit(**INLINE)
+def _rT_terms(rho, T, prm):
+    """The cold (Vinet) and Gruneisen terms at rho and the Einstein terms at T and T_ref:
+    ((pv, dpv, phi), (gamma, dgr, theta), (e, s, f, c) at T, (e, s, f, c) at T_ref)."""
+    gamma, dgr, theta = _gruneisen(rho, prm)
+    return _vinet(rho, prm), (gamma, dgr, theta), _einstein(theta, T, prm[8]), _einstein(theta, prm[7], prm[8])
+
+
 @njit(**NJIT)
 def pressure_rT_point(rho, T, prm):
     """Pressure [Pa] at density and temperature, and dp/drho|_T."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
-    e1, s1, f1, c1 = _einstein(theta, T, prm[8])
-    e0, s0, f0, c0 = _einstein(theta, prm[7], prm[8])
+    (pv, dpv, phi), (gamma, dgr, theta), (e1, s1, f1, c1), (e0, s0, f0, c0) = _rT_terms(rho, T, prm)
     de = e1 - e0
     # dE_E/drho|_T = Gamma (E_E - T C_E) / rho
     dde = gamma * ((e1 - T * c1) - (e0 - prm[7] * c0)) / rho
@@ -213,10 +218,7 @@ def pressure_rT_point(rho, T, prm):
 @njit(**NJIT)
 def energy_rT_point(rho, T, prm):
     """Specific internal energy [J/kg] at density and temperature."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
-    e1, s1, f1, c1 = _einstein(theta, T, prm[8])
-    e0, s0, f0, c0 = _einstein(theta, prm[7], prm[8])
+    (pv, dpv, phi), _, (e1, s1, f1, c1), (e0, s0, f0, c0) = _rT_terms(rho, T, prm)
     return prm[9] + phi - f0 + e1
 
 
@@ -234,15 +236,7 @@ def density_pT_point(p, T, prm):
         r = 0.5 * (lo + hi)
     for _ in range(100):
         f, df = pressure_rT_point(r, T, prm)
-        f -= p
-        if f > 0.0:
-            hi = r
-        else:
-            lo = r
-        step = f / df if df > 0.0 else math.inf
-        r_new = r - step
-        if not (lo < r_new < hi):
-            r_new = 0.5 * (lo + hi)
+        r_new, lo, hi = newton_step(r, f - p, df, lo, hi)
         if abs(r_new - r) <= 1e-15 * r:
             return r_new
         r = r_new
@@ -406,34 +400,28 @@ DEFAULTS = {
 CP_298 = {"graphite": 683.3, "diamond": 504.6}
 
 
-class GraphiteConfig(EOSConfig):
-    """Graphite (crystal density 2266.2 kg/m^3; Holland & Powell 2011 ds62 via BurnMan)."""
+#: the parameters of a carbon config: name -> (constraint, description); defaults per tag in DEFAULTS
+PARAMETERS = {
+    "rho0": (dict(gt=0.0), "density at 298.15 K, zero pressure [kg/m^3]"),
+    "K0": (dict(gt=0.0), "isothermal bulk modulus at 298.15 K [Pa]"),
+    "K_prime": (dict(gt=1.0), "pressure derivative of K0 (Vinet) [-]"),
+    "gamma0": (dict(gt=0.0), "Gruneisen parameter at rho0 [-]"),
+    "gamma_inf": (dict(ge=0.0), "Gruneisen parameter at infinite compression [-]"),
+    "beta": (dict(gt=0.0), "exponent of the Al'tshuler Gruneisen form [-]"),
+    "theta0": (dict(gt=0.0), "Einstein temperature at rho0 [K]"),
+    "H0": ({}, "specific enthalpy at 298.15 K, 1e5 Pa (formation offset) [J/kg]"),
+    "S0": ({}, "specific entropy at 298.15 K, 1e5 Pa [J/(kg K)]"),
+}
 
-    eos: Literal["graphite"]
-    rho0: float = Field(DEFAULTS["graphite"]["rho0"], gt=0.0, description="density at 298.15 K, zero pressure [kg/m^3]")
-    K0: float = Field(DEFAULTS["graphite"]["K0"], gt=0.0, description="isothermal bulk modulus at 298.15 K [Pa]")
-    K_prime: float = Field(DEFAULTS["graphite"]["K_prime"], gt=1.0, description="pressure derivative of K0 (Vinet) [-]")
-    gamma0: float = Field(DEFAULTS["graphite"]["gamma0"], gt=0.0, description="Gruneisen parameter at rho0 [-]")
-    gamma_inf: float = Field(DEFAULTS["graphite"]["gamma_inf"], ge=0.0, description="Gruneisen parameter at infinite compression [-]")
-    beta: float = Field(DEFAULTS["graphite"]["beta"], gt=0.0, description="exponent of the Al'tshuler Gruneisen form [-]")
-    theta0: float = Field(DEFAULTS["graphite"]["theta0"], gt=0.0, description="Einstein temperature at rho0 [K]")
-    H0: float = Field(DEFAULTS["graphite"]["H0"], description="specific enthalpy at 298.15 K, 1e5 Pa (formation offset) [J/kg]")
-    S0: float = Field(DEFAULTS["graphite"]["S0"], description="specific entropy at 298.15 K, 1e5 Pa [J/(kg K)]")
+
+def _config_model(tag: str, doc: str) -> type:
+    """The config model of tag ``graphite`` or ``diamond``: the PARAMETERS with the tag's defaults."""
+    fields = {k: (float, Field(DEFAULTS[tag][k], description=d, **c)) for k, (c, d) in PARAMETERS.items()}
+    return create_model(f"{tag.capitalize()}Config", __base__=EOSConfig, __doc__=doc, __module__=__name__, eos=(Literal[tag], ...), **fields)
 
 
-class DiamondConfig(EOSConfig):
-    """Diamond (Dorogokupets & Oganov 2007 isotherm and Gruneisen; ds62 H0, S0, cp)."""
-
-    eos: Literal["diamond"]
-    rho0: float = Field(DEFAULTS["diamond"]["rho0"], gt=0.0, description="density at 298.15 K, zero pressure [kg/m^3]")
-    K0: float = Field(DEFAULTS["diamond"]["K0"], gt=0.0, description="isothermal bulk modulus at 298.15 K [Pa]")
-    K_prime: float = Field(DEFAULTS["diamond"]["K_prime"], gt=1.0, description="pressure derivative of K0 (Vinet) [-]")
-    gamma0: float = Field(DEFAULTS["diamond"]["gamma0"], gt=0.0, description="Gruneisen parameter at rho0 [-]")
-    gamma_inf: float = Field(DEFAULTS["diamond"]["gamma_inf"], ge=0.0, description="Gruneisen parameter at infinite compression [-]")
-    beta: float = Field(DEFAULTS["diamond"]["beta"], gt=0.0, description="exponent of the Al'tshuler Gruneisen form [-]")
-    theta0: float = Field(DEFAULTS["diamond"]["theta0"], gt=0.0, description="Einstein temperature at rho0 [K]")
-    H0: float = Field(DEFAULTS["diamond"]["H0"], description="specific enthalpy at 298.15 K, 1e5 Pa (formation offset) [J/kg]")
-    S0: float = Field(DEFAULTS["diamond"]["S0"], description="specific entropy at 298.15 K, 1e5 Pa [J/(kg K)]")
+GraphiteConfig = _config_model("graphite", "Graphite (crystal density 2266.2 kg/m^3; Holland & Powell 2011 ds62 via BurnMan).")
+DiamondConfig = _config_model("diamond", "Diamond (Dorogokupets & Oganov 2007 isotherm and Gruneisen; ds62 H0, S0, cp).")
 
 
 def make_params(config) -> np.ndarray:

@@ -47,7 +47,7 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field, model_validator
 
-from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, state_loop
 
 SHOCKMIX_API = "1"
 
@@ -76,7 +76,7 @@ def _p_c2(rho, e, params):
 
 @njit(**NJIT)
 def pressure_point(rho, e, params):
-    return _p_c2(rho, e, params)[0]
+    return _volume_terms(rho, params)[0] + params[5] * rho * e
 
 
 @njit(**NJIT)
@@ -135,11 +135,7 @@ def _pT_kernel(p, T, params, rho_out, e_out):
 
 @njit(**NJIT)
 def state_kernel(rho, e, params, p_out, c_out):
-    n_bad = 0
-    for i in range(rho.size):
-        p, c2 = _p_c2(rho[i], e[i], params)
-        n_bad += store_state(i, rho[i], p, c2, p_out, c_out)
-    return n_bad
+    return state_loop(_p_c2, rho, e, params, p_out, c_out)
 
 
 class JWLEOS(EquationOfState, kernels=globals()):

@@ -65,7 +65,7 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, state_loop
 
 SHOCKMIX_API = "1"
 
@@ -107,7 +107,8 @@ def _p_c2(rho, e, params):
 
 @njit(**NJIT)
 def pressure_point(rho, e, params):
-    return _p_c2(rho, e, params)[0]
+    pr, er, _, _ = _reference(rho, params)
+    return pr + params[0] * (params[3] + params[4] * (rho / params[0] - 1.0)) * (e - er)
 
 
 @njit(**NJIT)
@@ -208,11 +209,7 @@ def _pT_kernel(p, T, params, x_lo, x_hi, rho_out, e_out):
 
 @njit(**NJIT)
 def state_kernel(rho, e, params, p_out, c_out):
-    n_bad = 0
-    for i in range(rho.size):
-        p, c2 = _p_c2(rho[i], e[i], params)
-        n_bad += store_state(i, rho[i], p, c2, p_out, c_out)
-    return n_bad
+    return state_loop(_p_c2, rho, e, params, p_out, c_out)
 
 
 def compression_limit(params) -> float:

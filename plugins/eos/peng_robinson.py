@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, field_validator
 
-from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, store_state
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, newton_step, store_state
 
 SHOCKMIX_API = "1"
 
@@ -104,26 +104,25 @@ def _state(rho, T, params):
 
 
 @njit(**INLINE)
-def _temperature(rho, e, params):
-    """T with e(rho, T) = e: Newton, bracketed (e increases with T)."""
-    if not (0.0 < rho < 1.0 / params[2]) or not math.isfinite(e):
-        return math.nan
+def _solve_T(rho, target, k, dk, T, tol, params):
+    """T with _state(rho, T)[k] = target (e: k = 1, or p: k = 0, both increasing with T, their
+    T-derivative at index dk): Newton from T, bracketed in (1e-3 K, inf), to the relative tolerance tol."""
     lo, hi = 1e-3, math.inf
-    T = params[5]
     for _ in range(200):
         q = _state(rho, T, params)
-        f = q[1] - e
-        if f > 0.0:
-            hi = T
-        else:
-            lo = T
-        T_new = T - f / q[2] if q[2] > 0.0 else math.nan
-        if not (lo < T_new < hi):
-            T_new = 0.5 * (lo + hi) if math.isfinite(hi) else 2.0 * T
-        if abs(T_new - T) <= 1e-14 * T:
+        T_new, lo, hi = newton_step(T, q[k] - target, q[dk], lo, hi)
+        if abs(T_new - T) <= tol * T:
             return T_new
         T = T_new
     return T
+
+
+@njit(**INLINE)
+def _temperature(rho, e, params):
+    """T with e(rho, T) = e (e increases with T: c_v > 0)."""
+    if not (0.0 < rho < 1.0 / params[2]) or not math.isfinite(e):
+        return math.nan
+    return _solve_T(rho, e, 1, 2, params[5], 1e-14, params)
 
 
 @njit(**NJIT)
@@ -152,23 +151,8 @@ def gruneisen_point(rho, e, params):
 
 @njit(**INLINE)
 def _t_of_p(rho, p, params):
-    """T with p(rho, T) = p: Newton, bracketed (p increases with T)."""
-    lo, hi = 1e-3, math.inf
-    T = params[4]
-    for _ in range(200):
-        q = _state(rho, T, params)
-        f = q[0] - p
-        if f > 0.0:
-            hi = T
-        else:
-            lo = T
-        T_new = T - f / q[3] if q[3] > 0.0 else math.nan
-        if not (lo < T_new < hi):
-            T_new = 0.5 * (lo + hi) if math.isfinite(hi) else 2.0 * T
-        if abs(T_new - T) <= 1e-15 * T:
-            return T_new
-        T = T_new
-    return T
+    """T with p(rho, T) = p (p increases with T at fixed density)."""
+    return _solve_T(rho, p, 0, 3, params[4], 1e-15, params)
 
 
 @njit(**NJIT)

@@ -85,7 +85,7 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field
 
-from shockmix.plugin import NJIT, ComponentSpec, StrictModel, hookimpl, make_eos
+from shockmix.plugin import NJIT, ComponentSpec, StrictModel, hookimpl, make_eos, newton_step
 
 SHOCKMIX_API = "1"
 
@@ -157,15 +157,8 @@ def transform_kernel(pressure_from, pressure_to, sound_speed2_to):
             r = 0.5 * (lo + hi)
         for _ in range(100):
             e = h - p / r
-            f = pressure_to(r, e, params_to) - p
-            if f > 0.0:
-                hi = r
-            else:
-                lo = r
-            df = sound_speed2_to(r, e, params_to)  # d p_D(r, h - p/r) / dr
-            r_new = r - f / df if df > 0.0 else 0.5 * (lo + hi)
-            if not (lo < r_new < hi):
-                r_new = 0.5 * (lo + hi)
+            # d p_D(r, h - p/r) / dr = c_D^2
+            r_new, lo, hi = newton_step(r, pressure_to(r, e, params_to) - p, sound_speed2_to(r, e, params_to), lo, hi)
             if abs(r_new - r) <= 1e-15 * r:
                 r = r_new
                 break

@@ -7,7 +7,7 @@ import math
 
 from numba import njit
 
-from shockmix.plugin import NJIT
+from shockmix.plugin import NJIT, newton_step
 
 from .interpolation import cell, hermite, hermite1
 from .layout import CLAMPED, DOME, H_NSAT, H_OFF_SAT, H_OUT_MODE, H_TC, H_TMIN, H_VC, NAN7, OUT, OUT_CLAMP, SAT, SAT_P, SAT_UL, SAT_UV, SAT_VL, SAT_VV
@@ -122,14 +122,7 @@ def dome_s(params, v, e):
     t = t_guess
     for _ in range(60):
         g, dg = mixture_in_cell(params, k0, k0 + SAT, h, t, v)
-        g -= e
-        if g > 0.0:
-            b = t
-        else:
-            a = t
-        t_new = t - g / dg if dg > 0.0 else 0.5 * (a + b)
-        if not (a <= t_new <= b):
-            t_new = 0.5 * (a + b)
+        t_new, a, b = newton_step(t, g - e, dg, a, b)
         if abs(t_new - t) <= 1e-10:  # Newton converges quadratically: t_new is at round-off
             t = t_new
             break

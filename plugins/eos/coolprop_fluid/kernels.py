@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
-from shockmix.plugin import NJIT, store_state
+from shockmix.plugin import NJIT, newton_step, store_state
 
 from .dome import eval_dome, mixture
 from .interpolation import cell, hermite, hermite1, patch
@@ -181,7 +181,12 @@ QUANTITIES = ("pressure", "sound_speed2", "temperature", "gruneisen")
 
 @njit(**NJIT)
 def pressure_point(rho, e, params):
-    return quantity(evaluate(rho, e, params), rho, 0)
+    return evaluate(rho, e, params)[0]
+
+
+@njit(**NJIT)
+def temperature_point(rho, e, params):
+    return evaluate(rho, e, params)[3]
 
 
 @njit(**NJIT)
@@ -190,13 +195,8 @@ def sound_speed2_point(rho, e, params):
 
 
 @njit(**NJIT)
-def temperature_point(rho, e, params):
-    return quantity(evaluate(rho, e, params), rho, 2)
-
-
-@njit(**NJIT)
 def gruneisen_point(rho, e, params):
-    return quantity(evaluate(rho, e, params), rho, 3)
+    return evaluate(rho, e, params)[2] / rho
 
 
 @njit(**NJIT)
@@ -248,14 +248,7 @@ def energy_point(rho, p, params):
         e = lo + (hi - lo) * (-f_lo) / (f_hi - f_lo) if f_hi > f_lo else lo
         for _ in range(200):
             q = evaluate(rho, e, params)
-            f = q[0] - p
-            if f > 0.0:
-                hi = e
-            else:
-                lo = e
-            e_new = e - f / q[2] if q[2] > 0.0 else 0.5 * (lo + hi)
-            if not (lo <= e_new <= hi):
-                e_new = 0.5 * (lo + hi)
+            e_new, lo, hi = newton_step(e, q[0] - p, q[2], lo, hi)
             tol = 1e-15 * max(abs(e), 1.0)
             if abs(e_new - e) <= tol or hi - lo <= tol:
                 e = e_new
