@@ -78,6 +78,7 @@ class StageContext:
         self.dt = math.nan
         #: the arrays of the stage's hook (see :class:`StageState`)
         self.state: StageState | None = None
+        self._views: dict[int, tuple] = {}  # id(State) -> (State, StageState): the core swaps a few State objects
 
     @property
     def n_materials(self) -> int:
@@ -105,8 +106,12 @@ class StageContext:
         raise StepRejected(message)
 
     def at(self, state, t: float, dt: float = math.nan) -> "StageContext":
-        """Point the context at ``state`` at time ``t`` (the core calls this before each hook)."""
-        self.state, self.t, self.dt = StageState.of(state), t, dt
+        """Point the context at ``state`` at time ``t`` (the core calls this before each hook;
+        a State's arrays are never reallocated, so its view is built once)."""
+        view = self._views.get(id(state))
+        if view is None or view[0] is not state:
+            view = self._views[id(state)] = (state, StageState.of(state))
+        self.state, self.t, self.dt = view[1], t, dt
         return self
 
 

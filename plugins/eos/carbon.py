@@ -236,7 +236,7 @@ def density_pT_point(p, T, prm):
         r = 0.5 * (lo + hi)
     for _ in range(100):
         f, df = pressure_rT_point(r, T, prm)
-        r_new, lo, hi = newton_step(r, f - p, df, lo, hi)
+        r_new, lo, hi = newton_step(r, f - p, df, lo, hi, False)
         if abs(r_new - r) <= 1e-15 * r:
             return r_new
         r = r_new

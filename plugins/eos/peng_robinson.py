@@ -110,7 +110,7 @@ def _solve_T(rho, target, k, dk, T, tol, params):
     lo, hi = 1e-3, math.inf
     for _ in range(200):
         q = _state(rho, T, params)
-        T_new, lo, hi = newton_step(T, q[k] - target, q[dk], lo, hi)
+        T_new, lo, hi = newton_step(T, q[k] - target, q[dk], lo, hi, False)
         if abs(T_new - T) <= tol * T:
             return T_new
         T = T_new

@@ -158,7 +158,7 @@ def transform_kernel(pressure_from, pressure_to, sound_speed2_to):
         for _ in range(100):
             e = h - p / r
             # d p_D(r, h - p/r) / dr = c_D^2
-            r_new, lo, hi = newton_step(r, pressure_to(r, e, params_to) - p, sound_speed2_to(r, e, params_to), lo, hi)
+            r_new, lo, hi = newton_step(r, pressure_to(r, e, params_to) - p, sound_speed2_to(r, e, params_to), lo, hi, False)
             if abs(r_new - r) <= 1e-15 * r:
                 r = r_new
                 break
