@@ -65,11 +65,9 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from shockmix.eos import Bounds, EquationOfState, admissible_sound_speed
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import INLINE, NJIT
-from shockmix.schemas import EOSConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import Bounds, ComponentSpec, EOSConfig, EquationOfState, INLINE, NJIT, hookimpl, state_loop
+
+SHOCKMIX_API = "1"
 
 # params layout: [rho0, c0, s, gamma0, b, cv, T0]   (b = 0 for gamma_form rho_constant)
 
@@ -109,7 +107,8 @@ def _p_c2(rho, e, params):
 
 @njit(**NJIT)
 def pressure_point(rho, e, params):
-    return _p_c2(rho, e, params)[0]
+    pr, er, _, _ = _reference(rho, params)
+    return pr + params[0] * (params[3] + params[4] * (rho / params[0] - 1.0)) * (e - er)
 
 
 @njit(**NJIT)
@@ -210,14 +209,7 @@ def _pT_kernel(p, T, params, x_lo, x_hi, rho_out, e_out):
 
 @njit(**NJIT)
 def state_kernel(rho, e, params, p_out, c_out):
-    n_bad = 0
-    for i in range(rho.size):
-        p, c2 = _p_c2(rho[i], e[i], params)
-        p_out[i] = p
-        c_out[i] = admissible_sound_speed(rho[i], p, c2)
-        if math.isnan(c_out[i]):
-            n_bad += 1
-    return n_bad
+    return state_loop(_p_c2, rho, e, params, p_out, c_out)
 
 
 def compression_limit(params) -> float:
