@@ -40,7 +40,7 @@ from .errors import SceneError
 from .kernels import particles as K
 from .kernels.boundary import fill_ghosts
 from .mixture import carrier_materials
-from .specialise import specialise
+from .specialise import SlotFactory, specialise
 
 #: particle arrays written to checkpoints (prefix ``inclusions_``)
 #: about this many slabs per deposit (see :mod:`.kernels.particles`)
@@ -89,6 +89,14 @@ def cell_offsets(n: int, ndim: int) -> np.ndarray:
     return (0.5 + s * alpha[None, :]) % 1.0
 
 
+def _transform(diagram, src: int, dst: int):
+    """What the engine binds as the diagram's conversion: its ``transform_factory`` on the
+    EOS kernels of slots ``src`` and ``dst`` where it has one, else its ``transform_point``
+    (a module-level numba function)."""
+    factory = getattr(diagram, "transform_factory", None)
+    return diagram.transform_point if factory is None else SlotFactory(factory, src, dst)
+
+
 class Inclusions:
     """The particles of a scene, their scratch arrays, and the operations of the stages."""
 
@@ -108,7 +116,7 @@ class Inclusions:
         #: ``d<q>_phase_step``: the phase-transition kernel of diagram q (:mod:`shockmix.specialise`)
         self.compiled = specialise(
             [type(eos) for eos in mixture.eos],
-            [(f"d{q}_", K.phase_kernels, {"step": d.transform_step_point, "transform": d.transform_point}) for q, (d, _, _) in enumerate(self.diagrams)],
+            [(f"d{q}_", K.phase_kernels, {"step": d.transform_step_point, "transform": _transform(d, src, dst)}) for q, (d, src, dst) in enumerate(self.diagrams)],
             f"phase transitions {[type(d).__name__ for d, _, _ in self.diagrams]}",
         ) if self.diagrams else None
         self.lower = np.array(list(grid.lower) + [0.0] * (3 - grid.ndim))

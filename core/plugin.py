@@ -28,10 +28,12 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
   :func:`newton_step` the safeguarded step of a bracketed scalar Newton solve.
 * **Closure rule** (hook ``shockmix_closures``): ``config_model`` subclasses
   :class:`ClosureConfig` with the tag ``rule: Literal["<name>"]``; ``build(config)``
-  returns a :class:`ClosureRule` whose ``solve`` numba function has the signature
-  documented in :mod:`shockmix.mixture` and returns one of :data:`CONVERGED`,
-  :data:`UNCONVERGED`, :data:`FAILED`; :func:`bisection_point` and :func:`safeguarded`
-  are the core's bracket helpers.
+  returns a :class:`ClosureRule` whose ``make_solve(P, C2, EN, G, T)`` (a module-level
+  function) receives the material dispatchers and returns the cell solver, a numba
+  function defined inside it with ``@njit(**KERNEL)`` (the signature is documented in
+  :mod:`shockmix.mixture`), returning one of :data:`CONVERGED`, :data:`UNCONVERGED`,
+  :data:`FAILED`; :func:`bisection_point` and :func:`safeguarded` are the core's bracket
+  helpers, :func:`relaxation_kernels` the pressure-relaxation solver to start from.
 * **Phase diagram** (hook ``shockmix_phase_diagrams``): ``config_model`` subclasses
   :class:`StrictModel` with the tag ``type: Literal["<name>"]`` and the fields ``from_``
   (alias ``from``) and ``to`` (material names); ``build(config)`` returns an object
@@ -50,8 +52,10 @@ Public modules besides this one: :mod:`shockmix.validation` (the validation tool
 :func:`shockmix.validation.fits.stiffened_gas_fit`). Nothing else of ``shockmix`` is
 public to plugins; a test walks the imports of the built-in plugins to keep it so.
 
-Numba options: decorate kernels with ``@njit(**NJIT)`` (cached on disk) and helpers
-called from kernels with ``@njit(**INLINE)``.
+Numba options: decorate kernels with ``@njit(**NJIT)`` (cached on disk), helpers called
+from kernels with ``@njit(**INLINE)``, and kernels defined inside a factory (a closure
+rule's ``make_solve``) with ``@njit(**KERNEL)``: the engine compiles and caches them inside
+the kernels it generates for a scene (:mod:`shockmix.specialise`).
 """
 
 from __future__ import annotations
@@ -65,8 +69,9 @@ from .eos import KERNELS as EOS_KERNELS
 from .eos import Bounds, EquationOfState, admissible_sound_speed, state_loop, store_state
 from .errors import NumericalFailure, SceneError, ShockmixError, StepRejected
 from .hookspecs import API_VERSION, compatible, hookimpl
-from .kernels.mixture import CONVERGED, FAILED, MAX_MATERIALS, UNCONVERGED, bisection_point, safeguarded
-from .kernels.options import INLINE, NJIT
+from .kernels.mixture import CONVERGED, FAILED, UNCONVERGED, bisection_point, safeguarded
+from .kernels.options import INLINE, KERNEL, NJIT, chunked
+from .kernels.relaxation import relaxation_kernels
 from .kernels.roots import newton_step
 from .mixture import ClosureRule
 from .specs import ComponentSpec, SceneSpec
@@ -104,7 +109,7 @@ __all__ = [
     "EquationOfState",
     "FAILED",
     "INLINE",
-    "MAX_MATERIALS",
+    "KERNEL",
     "NJIT",
     "NumericalFailure",
     "PhaseDiagram",
@@ -120,10 +125,12 @@ __all__ = [
     "UNCONVERGED",
     "admissible_sound_speed",
     "bisection_point",
+    "chunked",
     "compatible",
     "hookimpl",
     "make_eos",
     "newton_step",
+    "relaxation_kernels",
     "safeguarded",
     "state_loop",
     "store_state",

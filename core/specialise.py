@@ -37,6 +37,7 @@ import inspect
 import os
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 from typing import Callable, Sequence
@@ -54,6 +55,30 @@ EOS_OPS = {
 }
 
 _LOADED: dict[str, ModuleType] = {}
+
+
+@dataclass(frozen=True)
+class SlotFactory:
+    """A bound value built from the EOS kernels of two material slots: ``factory`` (a
+    module-level function) is called with, for each of its parameters ``<kernel>_from`` and
+    ``<kernel>_to`` (``<kernel>`` one of ``pressure``, ``sound_speed2``, ``energy``,
+    ``gruneisen``, ``temperature``), that EOS kernel of slot ``src`` or ``dst``; it returns a
+    numba function (e.g. a phase diagram's ``transform_point`` for its parent and product)."""
+
+    factory: Callable
+    src: int
+    dst: int
+
+
+def _slot_arguments(sf: SlotFactory) -> str:
+    ops = {op.removesuffix("_point"): short for short, op in EOS_OPS.items()}
+    args = []
+    for name in inspect.signature(sf.factory).parameters:
+        kernel, _, side = name.rpartition("_")
+        if kernel not in ops or side not in ("from", "to"):
+            raise PluginError(f"{sf.factory.__qualname__}: parameter {name!r} names no EOS kernel of a slot (<kernel>_from or <kernel>_to)")
+        args.append(f"_{ops[kernel]}{sf.src if side == 'from' else sf.dst}")
+    return ", ".join(args)
 
 
 def _reference(fn: Callable, what: str) -> tuple[str, str]:
@@ -119,7 +144,10 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         names = {op: op for op in EOS_OPS}
         for key, fn in bound.items():
             target = f"_f{f}_{key}"
-            if hasattr(fn, "py_func"):  # a numba function: bound as it is
+            if isinstance(fn, SlotFactory):  # built from two slots' EOS kernels
+                module, name = _reference_factory(fn.factory, f"{key} of {factory.__qualname__}")
+                body.append(f"{target} = {alias(module)}.{name}({_slot_arguments(fn)})")
+            elif hasattr(fn, "py_func"):  # a numba function: bound as it is
                 module, name = _reference(fn, f"{key} of {factory.__qualname__}")
                 body.append(f"{target} = {alias(module)}.{name}")
             else:  # a factory of the plugin: called with the dispatchers

@@ -83,21 +83,9 @@ def violations(path: Path, source: str | None = None) -> list[str]:
 
 
 PLUGIN_FILES = sorted((ROOT / "plugins").rglob("*.py"))
-#: the closure rules are being rewritten by the lead developer (shockmix.kernels.mixture,
-#: shockmix.mixture, hookspecs/schemas/specs and pressure_temperature -> pressure_relaxation)
-CLOSURES = ROOT / "plugins" / "closures"
 
 
-@pytest.mark.parametrize(
-    "path",
-    [
-        pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="closure rules still import core internals (lead's rewrite)"))
-        if p.is_relative_to(CLOSURES) and violations(p)
-        else p
-        for p in PLUGIN_FILES
-    ],
-    ids=lambda p: str(p.relative_to(ROOT)),
-)
+@pytest.mark.parametrize("path", PLUGIN_FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_plugin_imports_only_the_api_and_itself(path):
     assert violations(path) == []
 
@@ -118,15 +106,7 @@ def test_core_imports_no_plugin(path):
     assert [t for t in imports(path) if t.startswith("shockmix.plugins")] == []
 
 
-@pytest.mark.parametrize(
-    "unit",
-    [
-        pytest.param(u, marks=pytest.mark.xfail(strict=True, reason="the closure rules do not declare SHOCKMIX_API yet (lead's rewrite)"))
-        if u.startswith("shockmix.plugins.closures.")
-        else u
-        for u in entry_point_units()
-    ],
-)
+@pytest.mark.parametrize("unit", entry_point_units())
 def test_every_builtin_plugin_declares_the_api_version(unit):
     import importlib
 

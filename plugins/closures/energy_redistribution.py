@@ -30,12 +30,10 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import KERNEL
-from shockmix.kernels.mixture import CONVERGED, FAILED, UNCONVERGED, bisection_point, safeguarded
-from shockmix.mixture import ClosureRule
-from shockmix.schemas import ClosureConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, ClosureConfig, ClosureRule, ComponentSpec, bisection_point, hookimpl, safeguarded
+
+SHOCKMIX_API = "1"
+
 
 EPS = 2.220446049250313e-16
 

@@ -33,13 +33,10 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from shockmix.hookspecs import hookimpl
-from shockmix.kernels.options import KERNEL
-from shockmix.kernels.mixture import CONVERGED, FAILED, UNCONVERGED
-from shockmix.mixture import ClosureRule
-from shockmix.plugins.closures.pressure_relaxation import relaxation_kernels
-from shockmix.schemas import ClosureConfig
-from shockmix.specs import ComponentSpec
+from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, ClosureConfig, ClosureRule, ComponentSpec, hookimpl, relaxation_kernels
+
+SHOCKMIX_API = "1"
+
 
 #: relative step of the central differences of the temperature
 FD_STEP = 1e-6

@@ -64,6 +64,9 @@ first-class function arguments; ``transform_point`` is built per bound EOS pair)
 * ``transform_step_point(p, T, x, dt, params) -> x_new``
 * ``transform_point(rho_from, e_from, params_from, params_to) -> (rho_to, e_to)``
 
+and ``transform_factory(pressure_from, pressure_to, sound_speed2_to) -> transform_point``
+(module-level), from which the engine builds the conversion for the scene's own slots.
+
 with ``diagram.params`` ([P0, S, overpressure, rate], rate = inf when instantaneous),
 ``diagram.params_from`` / ``diagram.params_to`` the parameter arrays of the bound carbon
 EOS (``diagram.eos_from`` / ``diagram.eos_to``; their ``temperature_point`` gives T).
@@ -225,10 +228,18 @@ class GraphiteDiamondConfig(StrictModel):
     rate: Optional[float] = Field(None, gt=0.0, description="first-order rate dx/dt = rate (1 - x) [1/s]; absent: instantaneous")
 
 
+def transform_factory(pressure_from, pressure_to, sound_speed2_to):
+    """``transform_point`` for given EOS kernels of the parent and the product: the engine
+    binds it with the kernels of the scene's graphite and diamond slots and caches the
+    kernels it builds from it (:class:`shockmix.specialise.SlotFactory`)."""
+    return transform_kernel(pressure_from, pressure_to, sound_speed2_to)[0]
+
+
 class GraphiteDiamond:
     """The built phase diagram: see the module docstring for the interface."""
 
     equilibrium_pressure_point = staticmethod(equilibrium_pressure_point)
+    transform_factory = staticmethod(transform_factory)
     beyond_point = staticmethod(beyond_point)
     transform_step_point = staticmethod(transform_step_point)
 

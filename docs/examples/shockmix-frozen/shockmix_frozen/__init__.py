@@ -15,22 +15,27 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from shockmix.plugin import CONVERGED, FAILED, ClosureConfig, ClosureRule, ComponentSpec, SceneSpec, hookimpl
+from shockmix.plugin import CONVERGED, FAILED, KERNEL, ClosureConfig, ClosureRule, ComponentSpec, SceneSpec, hookimpl
 
 SHOCKMIX_API = "1"
 __version__ = "0.1"
 
 
-@njit(nogil=True, error_model="numpy")
-def solve(P, C2, EN, G, T, prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
-    """The closure contract (see ``shockmix.plugin``): writes v_out, e_out and returns
-    (p, iterations, status)."""
-    p = 0.0
-    for a in range(n):
-        v_out[a] = v0[a]
-        e_out[a] = e0[a]
-        p += Y[a] * v0[a] / v * P(mat[a], 1.0 / v0[a], e0[a], prms)
-    return p, 0, CONVERGED if math.isfinite(p) else FAILED
+def make_solve(P, C2, EN, G, T):
+    """The closure contract (see ``shockmix.plugin``): receives the material dispatchers
+    (``P(m, rho, e, prms)`` the pressure of material slot m, ...) and returns the cell solver,
+    which writes v_out, e_out and returns (p, iterations, status)."""
+
+    @njit(**KERNEL)
+    def solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
+        p = 0.0
+        for a in range(n):
+            v_out[a] = v0[a]
+            e_out[a] = e0[a]
+            p += Y[a] * v0[a] / v * P(mat[a], 1.0 / v0[a], e0[a], prms)
+        return p, 0, CONVERGED if math.isfinite(p) else FAILED
+
+    return solve
 
 
 class FrozenConfig(ClosureConfig):
@@ -40,7 +45,7 @@ class FrozenConfig(ClosureConfig):
 
 
 def build(config: FrozenConfig) -> ClosureRule:
-    return ClosureRule("frozen", solve, np.array([config.tolerance, float(config.max_iterations)]), "no relaxation: constituents keep their transported volumes and energies")
+    return ClosureRule("frozen", make_solve, np.array([config.tolerance, float(config.max_iterations)]), "no relaxation: constituents keep their transported volumes and energies")
 
 
 def _demo() -> dict:
