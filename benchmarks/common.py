@@ -31,6 +31,8 @@ REPORTS = (
      "installed): Sod N = 100 ... 3200, Sedov 2D N = 50 ... 200"),
     ("startup", "Start-up", "time to first step and total wall of `shockmix run sod`, cold and warm numba cache"),
     ("stage_cost", "Stage cost", "ms per step of single-material, multi-material and inclusion scenes, and per stage"),
+    ("heterogeneous", "Heterogeneous overhead",
+     "ms per step of the flagships and a two-gas scene against a single-material scene on the same grid; stages, threads, start-up"),
 )
 
 

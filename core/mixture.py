@@ -35,15 +35,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Literal
 
 import numpy as np
+from pydantic import create_model
 
 from .errors import SceneError
 from .kernels import mixture as K
 from .kernels.boundary import fill_ghosts, fill_ghosts_components
 from .kernels.transport_fractions import constituent_masses
 from .scene import build_eos
+from .specs import ComponentSpec
+from shockmix.schemas import ClosureConfig
 from .specialise import specialise
 
 #: the closure rule of a multi-material scene without a ``closure`` key
@@ -60,6 +63,22 @@ class ClosureRule:
     summary: str = ""
     #: True when the rule needs each material's temperature (cv)
     needs_temperature: bool = False
+
+
+def closure_rule(name: str, make_solve: Callable, summary: str, doc: str, needs_temperature: bool = False) -> ComponentSpec:
+    """The :class:`ComponentSpec` of a closure rule whose parameters are the common ones
+    (``tolerance``, ``max_iterations``): its config model ``<Name>Config`` (a
+    :class:`~shockmix.schemas.ClosureConfig` with the tag ``rule: <name>`` and the docstring
+    ``doc``) and its ``build``. A rule with parameters of its own writes both itself."""
+    model = create_model(
+        "".join(part.title() for part in name.split("_")) + "Config",
+        __base__=ClosureConfig, __doc__=doc, __module__=make_solve.__module__, rule=(Literal[name], ...),
+    )
+
+    def build(config) -> ClosureRule:
+        return ClosureRule(name, make_solve, config.settings(), summary, needs_temperature)
+
+    return ComponentSpec(name, model, build, summary)
 
 
 @dataclass

@@ -33,7 +33,8 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
   function defined inside it with ``@njit(**KERNEL)`` (the signature is documented in
   :mod:`shockmix.mixture`), returning one of :data:`CONVERGED`, :data:`UNCONVERGED`,
   :data:`FAILED`; :func:`bisection_point` and :func:`safeguarded` are the core's bracket
-  helpers, :func:`relaxation_kernels` the pressure-relaxation solver to start from.
+  helpers, :func:`relaxation_kernels` the pressure-relaxation solver to start from, and
+  :func:`closure_rule` the whole component of a rule with the common parameters only.
 * **Phase diagram** (hook ``shockmix_phase_diagrams``): ``config_model`` subclasses
   :class:`StrictModel` with the tag ``type: Literal["<name>"]`` and the fields ``from_``
   (alias ``from``) and ``to`` (material names); ``build(config)`` returns an object
@@ -73,7 +74,7 @@ from .kernels.mixture import CONVERGED, FAILED, UNCONVERGED, bisection_point, sa
 from .kernels.options import INLINE, KERNEL, NJIT, chunked
 from .kernels.relaxation import relaxation_kernels
 from .kernels.roots import newton_step
-from .mixture import ClosureRule
+from .mixture import ClosureRule, closure_rule
 from .specs import ComponentSpec, SceneSpec
 from .stage_context import StageContext, StageState
 from shockmix.schemas import ClosureConfig, EOSConfig, SourceConfig, StrictModel
@@ -126,6 +127,7 @@ __all__ = [
     "admissible_sound_speed",
     "bisection_point",
     "chunked",
+    "closure_rule",
     "compatible",
     "hookimpl",
     "make_eos",

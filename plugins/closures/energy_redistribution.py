@@ -25,12 +25,9 @@ air) responds with the isostrain (Voigt-like) stiffness
 from __future__ import annotations
 
 import math
-from typing import Literal
-
-import numpy as np
 from numba import njit
 
-from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, ClosureConfig, ClosureRule, ComponentSpec, bisection_point, hookimpl, safeguarded
+from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, bisection_point, closure_rule, hookimpl, safeguarded
 
 SHOCKMIX_API = "1"
 
@@ -99,19 +96,9 @@ def make_solve(P, C2, EN, G, T):
     return solve
 
 
-def build(config: "EnergyRedistributionConfig") -> ClosureRule:
-    return ClosureRule(
-        "energy_redistribution", make_solve, np.array([config.tolerance, float(config.max_iterations)]),
-        "volumes fixed, energies redistributed until the pressures agree (the seed paper's rule)",
-    )
-
-
-class EnergyRedistributionConfig(ClosureConfig):
-    """Volumes fixed by the transport; energies redistributed until the phase pressures agree."""
-
-    rule: Literal["energy_redistribution"]
-
-
 @hookimpl
 def shockmix_closures():
-    yield ComponentSpec("energy_redistribution", EnergyRedistributionConfig, build, "volumes fixed, energies redistributed to equal pressure")
+    yield closure_rule(
+        "energy_redistribution", make_solve, "volumes fixed, energies redistributed until the pressures agree (the seed paper's rule)",
+        "Volumes fixed by the transport; energies redistributed until the phase pressures agree.",
+    )

@@ -29,12 +29,9 @@ the last equilibrium given to the phases in proportion to their volumes.
 
 from __future__ import annotations
 
-from typing import Literal
-
-import numpy as np
 from numba import njit
 
-from shockmix.plugin import KERNEL, ClosureConfig, ClosureRule, ComponentSpec, hookimpl, relaxation_kernels
+from shockmix.plugin import KERNEL, closure_rule, hookimpl, relaxation_kernels
 
 SHOCKMIX_API = "1"
 
@@ -50,19 +47,9 @@ def make_solve(P, C2, EN, G, T):
     return solve
 
 
-def build(config: "PressureRelaxationConfig") -> ClosureRule:
-    return ClosureRule(
-        "pressure_relaxation", make_solve, np.array([config.tolerance, float(config.max_iterations)]),
-        "volumes relax to one pressure with p dV work exchange",
-    )
-
-
-class PressureRelaxationConfig(ClosureConfig):
-    """Phase volumes relax to one pressure; each phase's energy changes by -p dV."""
-
-    rule: Literal["pressure_relaxation"]
-
-
 @hookimpl
 def shockmix_closures():
-    yield ComponentSpec("pressure_relaxation", PressureRelaxationConfig, build, "volumes relax to equal pressure with p dV work exchange")
+    yield closure_rule(
+        "pressure_relaxation", make_solve, "volumes relax to one pressure with p dV work exchange",
+        "Phase volumes relax to one pressure; each phase's energy changes by -p dV.",
+    )

@@ -28,12 +28,10 @@ Needs every material's temperature (``cv`` for ideal and stiffened gas).
 from __future__ import annotations
 
 import math
-from typing import Literal
-
 import numpy as np
 from numba import njit
 
-from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, ClosureConfig, ClosureRule, ComponentSpec, hookimpl, relaxation_kernels
+from shockmix.plugin import CONVERGED, FAILED, KERNEL, UNCONVERGED, closure_rule, hookimpl, relaxation_kernels
 
 SHOCKMIX_API = "1"
 
@@ -181,19 +179,9 @@ def make_solve(P, C2, EN, G, T):
     return solve
 
 
-def build(config: "PressureTemperatureConfig") -> ClosureRule:
-    return ClosureRule(
-        "pressure_temperature", make_solve, np.array([config.tolerance, float(config.max_iterations)]),
-        "pressure and temperature equilibrium", needs_temperature=True,
-    )
-
-
-class PressureTemperatureConfig(ClosureConfig):
-    """One pressure and one temperature for all constituents (needs cv of every material)."""
-
-    rule: Literal["pressure_temperature"]
-
-
 @hookimpl
 def shockmix_closures():
-    yield ComponentSpec("pressure_temperature", PressureTemperatureConfig, build, "pressure and temperature equilibrium")
+    yield closure_rule(
+        "pressure_temperature", make_solve, "pressure and temperature equilibrium",
+        "One pressure and one temperature for all constituents (needs cv of every material).", needs_temperature=True,
+    )

@@ -45,7 +45,7 @@ class FrozenConfig(ClosureConfig):
 
 
 def build(config: FrozenConfig) -> ClosureRule:
-    return ClosureRule("frozen", make_solve, np.array([config.tolerance, float(config.max_iterations)]), "no relaxation: constituents keep their transported volumes and energies")
+    return ClosureRule("frozen", make_solve, config.settings(), "no relaxation: constituents keep their transported volumes and energies")
 
 
 def _demo() -> dict:
