@@ -19,7 +19,10 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
     if path is not None:
         run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
     last_written = None if resume else sim.n
-    consistent = True  # False when a second signal cut a step or a write short: the file keeps its last snapshot
+    # False when a second signal cut a write short: the file keeps its last snapshot. A step
+    # cut short leaves the accepted state as it was (the step builds a separate candidate),
+    # so that state is still written
+    consistent = True
     with stop_between_steps() as stop:
         try:
             if run_file is not None and not resume:
@@ -27,16 +30,16 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
             times = set(sim.scene.output.times)
             with sim.threads():
                 while sim.proceed:
-                    try:
-                        sim.step()
-                        if observer is not None:
-                            observer(sim)
-                        if run_file is not None and sim.t in times:
+                    sim.step()
+                    if observer is not None:
+                        observer(sim)
+                    if run_file is not None and sim.t in times:
+                        try:
                             run_file.write_snapshot(sim)
-                            last_written = sim.n
-                    except KeyboardInterrupt:
-                        consistent = False
-                        raise
+                        except KeyboardInterrupt:
+                            consistent = False
+                            raise
+                        last_written = sim.n
                     stop.check()
         finally:
             if run_file is not None:

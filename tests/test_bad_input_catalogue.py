@@ -63,7 +63,7 @@ CASES = [
     ("gamma", ["materials.gas.gamma=0.9"], [], "materials.gas.gamma", ["greater than 1", "got 0.9"]),
     ("cells-zero", ["grid.cells=[0]"], [], "grid.cells.0", ["greater than 0", "got 0"]),
     ("t_end-negative", ["run.t_end=-1e-3"], [], "run.t_end", ["greater than 0", "got -0.001"]),
-    ("output-time", ["output.times=[0.5]"], [], "output.times.0", ["0.5 is not inside (0, t_end = 0.01)"]),
+    ("output-time", ["output.times=[0.5]"], [], "output.times.0", ["0.5 is not inside (0, t_end = 0.01]"]),
     ("velocity-nan", ["initial.0.velocity=[.nan]"], [], "initial.0.velocity.0", ["finite number", "got nan"]),
     ("t_end-infinite", ["run.t_end=.inf"], [], "run.t_end", ["finite number", "got inf"]),
     ("grid-inverted", ["grid.upper=[-1.0]"], [], "grid.upper.0", ["-1.0 must exceed lower[0] = 0.0"]),
