@@ -60,31 +60,42 @@ def _run_child(code: str, env: dict) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-THREADED_RUN = """
-import json, sys
-import numpy as np
-import shockmix, shockmix.simulation as S
-S.SERIAL_CELLS = 0  # thread even this small grid
-sim = shockmix.Simulation(shockmix.load_scene("dupont-cylinder-2d", ["grid.cells=[12, 24]", "run.t_end=2e-6", "output.times=[]"]))
-sim.run()
-s = sim.state
-P = sim.inclusions.particles
-import hashlib
-h = hashlib.sha256()
-for a in (s.rho, s.W, s.E, s.p, s.c, s.X, P.pos, P.v, P.en, P.frac):
-    h.update(np.ascontiguousarray(a).tobytes())
-print(json.dumps({"sha": h.hexdigest(), "steps": sim.n, "threads": __import__("numba").get_num_threads()}))
-"""
+def _flagship_2d_digest() -> tuple[str, int]:
+    """sha256 of every field and particle array of the coarse 2D flagship run to 2 us."""
+    import hashlib
+
+    sim = shockmix.Simulation(shockmix.load_scene("dupont-cylinder-2d", ["grid.cells=[12, 24]", "run.t_end=2e-6", "output.times=[]"]))
+    assert not sim.serial
+    sim.run()
+    s, P = sim.state, sim.inclusions.particles
+    h = hashlib.sha256()
+    for a in (s.rho, s.W, s.E, s.p, s.c, s.X, P.pos, P.v, P.en, P.frac):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest(), sim.n
 
 
-def test_one_and_two_threads_are_bit_identical():
-    """The 2D flagship with inclusions and phase change, coarse, to 2 us: every field and
-    every particle array equal bit for bit at 1 and 2 threads."""
-    runs = {n: _run_child(THREADED_RUN, dict(os.environ, NUMBA_NUM_THREADS=str(n))) for n in (1, 2)}
+def test_one_and_two_threads_are_bit_identical(monkeypatch):
+    """The 2D flagship with inclusions and phase change, coarse, to 2 us, threaded even on
+    this small grid: every field and every particle array equal bit for bit at 1 and 2
+    threads (numba's thread count set in turn in this process)."""
+    import numba
+
+    import shockmix.simulation as S
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has one thread here")
+    monkeypatch.setattr(S, "SERIAL_CELLS", 0)
+    outer = numba.get_num_threads()
+    runs = {}
+    try:
+        for n in (1, 2):
+            numba.set_num_threads(n)
+            runs[n] = _flagship_2d_digest()
+    finally:
+        numba.set_num_threads(outer)
     print(f"\n1 thread: {runs[1]}\n2 threads: {runs[2]}")
-    assert runs[1]["threads"] == 1 and runs[2]["threads"] == 2
-    assert runs[1]["steps"] == runs[2]["steps"] > 0
-    assert runs[1]["sha"] == runs[2]["sha"]
+    assert runs[1][1] == runs[2][1] > 0
+    assert runs[1][0] == runs[2][0]
 
 
 NO_COMPILE = """
