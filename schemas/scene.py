@@ -11,6 +11,7 @@ import functools
 import math
 from typing import Annotated, Literal, Optional, Union
 
+import numpy as np
 from pydantic import Field, create_model, model_validator
 
 from .base import KeyedValueError, StrictModel
@@ -118,10 +119,8 @@ class ClosureConfig(StrictModel):
     tolerance: float = Field(1e-13, gt=0.0, le=1e-6, description="relative tolerance of the equilibrium solve [-]")
     max_iterations: int = Field(60, ge=1, description="iterations of the equilibrium solve per cell before it counts as unconverged")
 
-    def settings(self) -> "np.ndarray":
+    def settings(self) -> np.ndarray:
         """The solver's float64 settings ``[tolerance, max_iterations]`` (``ClosureRule.settings``)."""
-        import numpy as np
-
         return np.array([self.tolerance, float(self.max_iterations)])
 
 
