@@ -53,6 +53,18 @@ def wall(fn: Callable[[], object]) -> float:
     return time.perf_counter() - start
 
 
+def step_times(sim, steps: int, repeats: int) -> list[float]:
+    """ms per step of ``repeats`` runs of ``steps`` steps of ``sim`` (for the timing
+    subprocesses of the benchmarks, inside ``sim.threads()``)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(steps):
+            sim.step()
+        times.append((time.perf_counter() - start) / steps * 1e3)
+    return times
+
+
 def median(values: Iterable[float]) -> float:
     return statistics.median(list(values))
 

@@ -53,6 +53,7 @@ SCENES = (
 TIMER = """
 import json, math, statistics, sys, time
 import shockmix
+from benchmarks.common import step_times
 scene, overrides, advance, steps, repeats = json.loads(sys.argv[1])
 sim = shockmix.Simulation(shockmix.load_scene(scene, overrides))
 with sim.threads():
@@ -60,12 +61,7 @@ with sim.threads():
         sim.step()
     while sim.t < advance:
         sim.step()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            sim.step()
-        times.append((time.perf_counter() - t0) / steps * 1e3)
+    times = step_times(sim, steps, repeats)
 d = sim.diagnostics.as_dict()
 its = d["closure"]["iterations"][-steps:].sum() / max(d["closure"]["mixed_cells"][-steps:].sum(), 1) if "closure" in d else 0.0
 print(json.dumps({"ms": statistics.median(times), "all": times, "cells": math.prod(sim.grid.cells),

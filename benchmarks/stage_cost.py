@@ -35,18 +35,14 @@ SINGLE = 2
 TIMER = """
 import contextlib, json, statistics, sys, time
 import shockmix
+from benchmarks.common import step_times
 name, overrides, steps, repeats = json.loads(sys.argv[1])
 sim = shockmix.Simulation(shockmix.load_scene(name, overrides))
 # a loop of steps as Simulation.run and the driver step it (a baseline may predate threads())
 with sim.threads() if hasattr(sim, "threads") else contextlib.nullcontext():
     for _ in range(20):
         sim.step()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            sim.step()
-        times.append((time.perf_counter() - t0) / steps * 1e3)
+    times = step_times(sim, steps, repeats)
 print(json.dumps({"ms_per_step": statistics.median(times), "all": times, "stages": [s.name for s in sim.stages]}))
 """
 

@@ -113,7 +113,7 @@ def _call(factory, names: dict, what: str) -> str:
     return ", ".join(names[p] for p in params)
 
 
-def _products(factory, bound: dict) -> dict:
+def _products(factory) -> dict:
     """The kernels ``factory`` returns (called with placeholders: nothing compiles)."""
     args = {name: None for name in inspect.signature(factory).parameters}
     kernels = factory(**args)
@@ -156,7 +156,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
             names[key] = target
         module, name = _reference_factory(factory, "kernel factory")
         body.append(f"_k{f} = {alias(module)}.{name}({_call(factory, names, name)})")
-        for kname, kernel in _products(factory, bound).items():
+        for kname, kernel in _products(factory).items():
             params = list(inspect.signature(kernel.py_func).parameters)
             wrapper, inner = f"{prefix}{kname}", f"_k{f}_{kname}"
             body += ["", "", f'{inner} = _k{f}["{kname}"]']
