@@ -16,19 +16,23 @@ Geometries (``grid.geometry``):
 ``axisymmetric`` (2D, axes (r, z))
     per radian: ``V_i = (r_{i+1/2}^2 - r_{i-1/2}^2)/2 dz``, radial faces
     ``A_{i+1/2} = r_{i+1/2} dz``, axial faces ``A_z = (r_{i+1/2}^2 - r_{i-1/2}^2)/2``.
+``spherical`` (1D, axis 0 = r)
+    per steradian: ``V_i = (r_{i+1/2}^3 - r_{i-1/2}^3)/3``, ``A_{i+1/2} = r_{i+1/2}^2``.
 
-The curvilinear metrics are *per radian* of azimuth: every total built from them (mass,
-energy and momentum in the diagnostics and in the HDF5 attributes) is the amount in a
-1-radian wedge; multiply by 2 pi for the whole cylinder. The radial difference of the
-face areas, ``A_{i+1/2} - A_{i-1/2} = dr`` (times ``dz``), is exactly the integral of
-``p/r`` over the cell, so the stages' hoop term ``p_i (A_hi - A_lo)`` is the geometric
-source of the radial momentum and a uniform pressure exerts no net force.
+The cylindrical metrics are *per radian* of azimuth, the spherical ones *per steradian*:
+every total built from them (mass, energy and momentum in the diagnostics and in the HDF5
+attributes) is the amount in a 1-radian wedge (1-steradian cone); multiply by 2 pi (4 pi)
+for the whole cylinder (sphere). The radial difference of the face areas,
+``A_{i+1/2} - A_{i-1/2}``, is exactly the integral of the hoop source over the cell (``dr``
+times ``dz`` for ``p/r`` per radian; ``r_hi^2 - r_lo^2`` for ``2 p/r`` per steradian), so
+the stages' hoop term ``p_i (A_hi - A_lo)`` is the geometric source of the radial momentum
+and a uniform pressure exerts no net force.
 
-The volume is computed as ``(|r_lo| + |r_hi|)/2 * dr``, which equals
-``(r_hi^2 - r_lo^2)/2`` for ``r >= 0`` without its cancellation, and all radii of
-ghost cells are taken as ``|r|``: ghost layers below the axis are the mirror images of
-the first interior cells (bit for bit when ``lower[0] = 0``) and every metric is
-finite and positive except the axis face itself, whose area is exactly 0.
+Volumes are computed without the cancellation of the differences of powers:
+``(|r_lo| + |r_hi|)/2 dr`` and ``(r_lo^2 + |r_lo r_hi| + r_hi^2)/3 dr``; all radii of ghost
+cells are taken as ``|r|``: ghost layers below the axis (centre) are the mirror images of
+the first interior cells (bit for bit when ``lower[0] = 0``) and every metric is finite
+and positive except the axis (centre) face itself, whose area is exactly 0.
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 #: geometries whose axis 0 is the radius (the scene model checks their number of axes and the axis boundary)
-CURVILINEAR = ("cylindrical", "axisymmetric")
+CURVILINEAR = ("cylindrical", "axisymmetric", "spherical")
 
 
 def cartesian_metrics(shape: tuple[int, int, int], spacing: tuple[float, float, float], lower0: float = 0.0, ghosts0: int = 0):
@@ -77,4 +81,13 @@ def axisymmetric_metrics(shape, spacing, lower0, ghosts0):
     return ring * dz, (r * dz * spacing[2], ring, ring * dz / spacing[2])
 
 
-METRICS = {"cartesian": cartesian_metrics, "cylindrical": cylindrical_metrics, "axisymmetric": axisymmetric_metrics}
+def spherical_metrics(shape, spacing, lower0, ghosts0):
+    """1D sphere, per steradian: V = (r_hi^3 - r_lo^3)/3, A_r = r_f^2 (axes 1 and 2 absent)."""
+    dr = spacing[0]
+    r = face_radii(shape[0], dr, lower0, ghosts0)
+    lo, hi = r[:-1], r[1:]
+    volume = (lo * lo + lo * hi + hi * hi) / 3.0 * dr
+    return volume, (r * r, volume, volume)
+
+
+METRICS = {"cartesian": cartesian_metrics, "cylindrical": cylindrical_metrics, "axisymmetric": axisymmetric_metrics, "spherical": spherical_metrics}

@@ -3,10 +3,10 @@
 Arrays are always 3D, indexed ``[i, j, k]`` for axes x, y, z (C order, z fastest).
 An axis is *active* when it has more than one cell; only active axes carry ghost
 layers and stages. Absent axes (a 1D or 2D grid) have one cell of unit extent.
-In ``cylindrical`` (1D) and ``axisymmetric`` (2D) grids axis 0 is the radius r and
-axis 1 (axisymmetric) the axial coordinate z; metrics are per radian
-(:mod:`.geometry`), so :attr:`Grid.cell_volumes` and every total are those of a
-1-radian wedge.
+In ``cylindrical`` (1D), ``axisymmetric`` (2D) and ``spherical`` (1D) grids axis 0 is
+the radius r and axis 1 (axisymmetric) the axial coordinate z; metrics are per radian
+(per steradian in spherical grids; :mod:`.geometry`), so :attr:`Grid.cell_volumes` and
+every total are those of a 1-radian wedge (a 1-steradian cone).
 """
 
 from __future__ import annotations
@@ -85,11 +85,11 @@ class Grid:
 
     @property
     def curvilinear(self) -> bool:
-        """True when axis 0 is the radius (``cylindrical`` or ``axisymmetric``)."""
+        """True when axis 0 is the radius (``cylindrical``, ``axisymmetric`` or ``spherical``)."""
         return self.geometry in CURVILINEAR
 
     @property
     def cell_volumes(self) -> np.ndarray:
-        """Volume of every cell of the grid [m^3] (per radian in curvilinear grids), shaped ``cells3``."""
+        """Volume of every cell of the grid [m^3] (per radian, or steradian, in curvilinear grids), shaped ``cells3``."""
         v = self.volume[self.interior[0]].reshape(-1, 1, 1)
         return np.broadcast_to(v, self.cells3)

@@ -12,7 +12,7 @@ from .registry import Registry
 #: the comment above each top-level key (SI units throughout)
 KEY_COMMENTS = {
     "description": "what the scene models, with the sources of its set-up",
-    "grid": "geometry (cartesian | cylindrical (1D r) | axisymmetric (2D r, z)), cells per axis, lower and upper corner [m]",
+    "grid": "geometry (cartesian | cylindrical (1D r) | axisymmetric (2D r, z) | spherical (1D r)), cells per axis, lower and upper corner [m]",
     "materials": "material name -> EOS config, tagged by `eos` (shockmix plugins lists the EOS installed)",
     "initial": "painted in order, later entries win: material, rho [kg/m^3], velocity [m/s], p [Pa], region",
     "inclusions": "small particles (PIC) homogenized into the cells: material, volume fraction, particles per cell",

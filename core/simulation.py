@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from shockmix.schemas.scene import DEFAULT_HEAT_FLUX
+
 from .errors import NumericalFailure, SceneError, StepRejected
 from .grid import Grid
 from .inclusions import Inclusions
@@ -66,7 +68,7 @@ class Diagnostics:
     #: ``output.probes``: per accepted step an array (probes x PROBE_FIELDS)
     probes: list = field(default_factory=list)
     #: per accepted step the cumulative net outflow through the domain boundary since t = 0
-    #: [mass [kg], momentum per axis [kg m/s], energy [J]] (per radian in curvilinear grids)
+    #: [mass [kg], momentum per axis [kg m/s], energy [J]] (per radian in cylindrical and axisymmetric grids, per steradian in spherical ones)
     boundary_flux: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
@@ -110,6 +112,21 @@ class Result:
     summary: dict = field(default_factory=dict)
 
 
+def euler_coefficients(numerics, single_material: bool, curvilinear: bool) -> np.ndarray:
+    """``[a, b, expansion, strong_expansion, h]`` of the Euler stage: the scene's artificial
+    viscosity (zeros without) and heat flux coefficient ``artificial_heat_flux``; when absent,
+    :data:`DEFAULT_HEAT_FLUX` at order 1 in single-material curvilinear scenes (where a shock
+    can focus on the axis or centre), else 0. The heat flux conducts the cells' specific
+    internal energy, a temperature only within one material: a multi-material scene that asks
+    for it is refused."""
+    av, h = numerics.artificial_viscosity, numerics.artificial_heat_flux
+    if h is None:
+        h = DEFAULT_HEAT_FLUX if numerics.order == 1 and single_material and curvilinear else 0.0
+    elif h > 0.0 and not single_material:
+        raise SceneError(f"the artificial heat flux acts in single-material scenes only (it conducts the specific internal energy); got {h} in a multi-material scene", "numerics.artificial_heat_flux")
+    return np.array([av.a, av.b, av.expansion, av.strong_expansion, h] if av else [0.0, 0.0, 0.0, 0.0, h])
+
+
 class Simulation:
     def __init__(self, scene, registry: Registry | None = None):
         self.scene = scene
@@ -118,11 +135,11 @@ class Simulation:
         self.boundary_kinds = np.full((3, 2), TRANSMISSIVE, dtype=np.int64)
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
-        av = scene.numerics.artificial_viscosity
-        self.viscosity = np.array([av.a, av.b, av.expansion, av.strong_expansion] if av else [0.0, 0.0, 0.0, 0.0])
         self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
         #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
         self.mixture = Mixture(self, used_materials(scene)) if needs_mixture(scene) else None
+        #: the Euler stage's face terms: artificial viscosity (a, b, expansion, strong_expansion) and heat flux h
+        self.viscosity = euler_coefficients(scene.numerics, self.mixture is None, grid.curvilinear)
         if self.mixture is None:
             self.material = scene.initial[0].material
             self.eos = build_eos(scene.materials[self.material], self.registry)

@@ -19,19 +19,21 @@ import math
 
 import numpy as np
 
+from .geometry import CURVILINEAR
+
 #: unit of the summary entries by name (dimensionless: "1"); see :func:`unit_of`
 UNITS = {
     "steps": "1", "rejected": "1", "wall": "s", "time": "s", "t_end": "s", "residual": "1", "outflow": "1",
     "at_time": "s", "position": "m", "p_max": "Pa", "t_p_max": "s", "T_max": "K", "t_T_max": "s",
     "converted": "kg", "product_mass": "kg", "yield": "1", "count": "1",
 }
-#: units of the totals (per radian in curvilinear grids)
+#: units of the totals (per radian, or steradian, in curvilinear grids)
 TOTAL_UNITS = {"mass": "kg", "momentum": "kg m/s", "energy": "J"}
 
 
 def axis_names(geometry: str, ndim: int) -> tuple[str, ...]:
     """Names of the grid's axes: r (and z) in curvilinear grids, x, y, z otherwise."""
-    return ("r", "z")[:ndim] if geometry in ("cylindrical", "axisymmetric") else ("x", "y", "z")[:ndim]
+    return ("r", "z")[:ndim] if geometry in CURVILINEAR else ("x", "y", "z")[:ndim]
 
 
 #: the peak temperature is sampled every this many accepted steps (and at the initial and

@@ -18,9 +18,9 @@ from .base import KeyedValueError, StrictModel
 from .regions import Region
 from shockmix.errors import did_you_mean
 
-Geometry = Literal["cartesian", "cylindrical", "axisymmetric"]
+Geometry = Literal["cartesian", "cylindrical", "axisymmetric", "spherical"]
 #: number of grid axes of each curvilinear geometry (axis 0 is the radius r; axisymmetric: (r, z))
-CURVILINEAR_AXES = {"cylindrical": 1, "axisymmetric": 2}
+CURVILINEAR_AXES = {"cylindrical": 1, "axisymmetric": 2, "spherical": 1}
 BoundaryKind = Literal["transmissive", "reflective", "periodic"]
 FieldName = Literal["rho", "u", "v", "w", "p", "e", "E", "T", "c", "alpha", "Y", "mass"]
 AXES = ("x", "y", "z")
@@ -37,10 +37,11 @@ def unknown_material(name: str, materials) -> str:
 
 class GridConfig(StrictModel):
     """Uniform grid: ``cells`` per axis between ``lower`` and ``upper`` [m]. In
-    ``cylindrical`` (1D: r) and ``axisymmetric`` (2D: r, z) grids axis 0 is the radius,
-    ``lower[0] >= 0``, and metrics are per radian of azimuth."""
+    ``cylindrical`` (1D: r), ``axisymmetric`` (2D: r, z) and ``spherical`` (1D: r) grids axis 0
+    is the radius, ``lower[0] >= 0``, and metrics are per radian of azimuth (per steradian in
+    ``spherical`` grids)."""
 
-    geometry: Geometry = Field("cartesian", description="cartesian; cylindrical (1D, axis 0 = r); axisymmetric (2D, axes r, z)")
+    geometry: Geometry = Field("cartesian", description="cartesian; cylindrical (1D, axis 0 = r); axisymmetric (2D, axes r, z); spherical (1D, axis 0 = r)")
     cells: list[Annotated[int, Field(gt=0)]] = Field(min_length=1, max_length=3)
     lower: list[float]
     upper: list[float]
@@ -151,12 +152,28 @@ class ArtificialViscosity(StrictModel):
 DEFAULT_VISCOSITY = {"a": 0.7, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.25}
 
 
+#: the artificial heat flux coefficient h of order-1 single-material curvilinear scenes whose
+#: ``numerics`` has no ``artificial_heat_flux`` key (docs/numerics.md, "Converging shocks: the axis and the centre")
+DEFAULT_HEAT_FLUX = 0.5
+
+
 class NumericsConfig(StrictModel):
     order: Literal[1, 2] = Field(1, description="1: the large-particles method of the paper; 2: second-order variant")
     limiter: Literal["minmod", "mc", "van_leer", "superbee"] = Field("mc", description="slope limiter of the second-order variant")
     artificial_viscosity: Optional[ArtificialViscosity] = Field(
         None,
         description=f"absent at order 1: {DEFAULT_VISCOSITY}; absent at order 2 (whose face Riemann problems dissipate) or null: none",
+    )
+    artificial_heat_flux: Optional[float] = Field(
+        None,
+        ge=0.0,
+        le=0.5,
+        description=(
+            "coefficient h of the artificial heat flux H = h rho c (e_L - e_R) through faces in compression (after Noh 1987) [-]; "
+            f"absent: {DEFAULT_HEAT_FLUX} at order 1 in single-material cylindrical, axisymmetric and spherical scenes, 0 otherwise; "
+            "0: none; single-material scenes only; "
+            "h <= 0.5 keeps its explicit step stable up to CFL 1"
+        ),
     )
 
     @model_validator(mode="before")

@@ -22,7 +22,7 @@ Layout::
                            json (the whole summary), axes
 
 Every dataset carries a ``units`` attribute (SI; "1" for dimensionless; extensive
-quantities are per radian in curvilinear grids).
+quantities are per radian (steradian in spherical grids) in curvilinear grids).
 
 ``0000`` is the initial state and the last snapshot the final one. Each snapshot is
 flushed to disk with its checkpoint (a run killed between snapshots leaves a readable

@@ -2,7 +2,7 @@
 large-particles cells).
 
 Particle arrays (length N, one entry per inclusion): ``pos[p, d]`` position [m] per grid
-axis (3 columns, unused axes 0), ``mass[p]`` [kg] (per radian in curvilinear grids),
+axis (3 columns, unused axes 0), ``mass[p]`` [kg] (per radian, or steradian, in curvilinear grids),
 ``mat[p]`` the mixture slot of the parent material, ``prod[p]`` the slot of its phase
 diagram's product (-1: none), ``frac[p]`` the product's share of the mass [-], ``v[p, a]``
 and ``en[p, a]`` the specific volume [m^3/kg] and internal energy [J/kg] of phase ``a``

@@ -27,13 +27,11 @@ COPPER = (8930.0, 3940.0, 1.489)
 
 @dataclass(frozen=True)
 class Problem:
-    """``scene`` (a mapping) and ``error(sim) -> (value, what)``; ``prepare(sim)`` sets an
-    initial state that the scene format cannot paint (a radial velocity field)."""
+    """``scene`` (a mapping) and ``error(sim) -> (value, what)``."""
 
     scene: dict
     error: Callable
     what: str
-    prepare: Optional[Callable] = None
 
 
 @dataclass
@@ -71,25 +69,19 @@ def builtin(name: str, *overrides: str) -> dict:
     return scene
 
 
+#: Noh's implosion (J. Comput. Phys. 72, 78, 1987): gamma, inflow speed, shock speed
+NOH_GAMMA, NOH_SHOCK_SPEED = 5.0 / 3.0, 1.0 / 3.0
+#: geometry of Noh's planar, cylindrical and spherical problems -> nu (post-shock density 4^nu)
+NOH_GEOMETRIES = {"cartesian": 1, "cylindrical": 2, "spherical": 3}
+
+
 def noh_scene(geometry: str, cells=200, p0=1e-6, t_end=0.6) -> dict:
     """Noh's implosion: gamma 5/3, rho 1, u_r = -1, p0, reflective axis or wall at r = 0."""
     return {
         "grid": {"geometry": geometry, "cells": [cells], "lower": [0.0], "upper": [1.0]},
-        "materials": gas(5.0 / 3.0),
+        "materials": gas(NOH_GAMMA),
         "initial": [{"material": "gas", "rho": 1.0, "velocity": [-1.0], "p": p0}],
         "boundaries": {"x": ["reflective", "transmissive"]},
-        "run": {"t_end": t_end},
-    }
-
-
-def noh_spherical_scene(cells=80, p0=1e-6, t_end=0.6) -> dict:
-    """Spherical Noh on an axisymmetric (r, z) quarter plane; the radial velocity is set by
-    :func:`radial_inflow`."""
-    return {
-        "grid": {"geometry": "axisymmetric", "cells": [cells, cells], "lower": [0.0, 0.0], "upper": [1.0, 1.0]},
-        "materials": gas(5.0 / 3.0),
-        "initial": [{"material": "gas", "rho": 1.0, "p": p0}],
-        "boundaries": {"x": ["reflective", "transmissive"], "y": ["reflective", "transmissive"]},
         "run": {"t_end": t_end},
     }
 
@@ -154,32 +146,21 @@ def riemann_l1(sim) -> tuple[float, str]:
     return float(np.sum(np.abs(sim.field("rho") - exact["rho"]) * np.diff(edges)) / (hi - lo)), "L1(rho)"
 
 
-def noh_error(nu: int):
-    """Relative error of the mean post-shock density over the shocked region away from the
-    wall (0.25 < r / r_s < 0.75) against the exact 4^nu, r_s = t / 3 (gamma 5/3, u = -1)."""
-    def error(sim):
-        r_s = sim.t / 3.0
-        if nu == 3:
-            r, z = (x.squeeze() for x in np.meshgrid(*sim.grid.centers[:2], indexing="ij"))
-            radius = np.hypot(r, z)
-        else:
-            radius = sim.grid.centers[0]
-        band = (radius > 0.25 * r_s) & (radius < 0.75 * r_s)
-        rho = sim.field("rho")
-        return float(rho[band].mean() / 4.0**nu - 1.0), f"post-shock rho / {4 ** nu} - 1"
-    return error
+def noh_band(sim, skip: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Cell centres r and relative density errors rho / 4^nu - 1 of a 1D Noh run (planar,
+    cylindrical or spherical) between ``skip`` cells from the wall, axis or centre and
+    ``skip`` cells behind the exact shock r_s = t / 3 (the shocked region short of the
+    shock's smeared front)."""
+    nu = NOH_GEOMETRIES[sim.grid.geometry]
+    r, dr = sim.grid.centers[0], sim.grid.spacing[0]
+    band = (np.arange(r.size) >= skip) & (r < NOH_SHOCK_SPEED * sim.t - skip * dr)
+    return r[band], sim.field("rho")[band] / 4.0**nu - 1.0
 
 
-def radial_inflow(sim) -> None:
-    """u = -x/|x| in the (r, z) plane (spherical inflow at unit speed)."""
-    s, g = sim.state, sim.grid
-    r, z = (x.squeeze() for x in np.meshgrid(*g.centers[:2], indexing="ij"))
-    norm = np.hypot(r, z)
-    inner = g.interior
-    s.W[(*inner, 0)] = (-r / norm)[:, :, None]
-    s.W[(*inner, 1)] = (-z / norm)[:, :, None]
-    s.E[inner] = s.e[inner] + 0.5
-    sim._refresh(s)
+def noh_error(sim) -> tuple[float, str]:
+    """The worst relative density error of :func:`noh_band` (signed), against 4^nu."""
+    _, err = noh_band(sim)
+    return float(err[np.argmax(np.abs(err))]), f"worst post-shock rho / {4 ** NOH_GEOMETRIES[sim.grid.geometry]} - 1"
 
 
 def sedov_radius_error(nu: int, energy: float):
@@ -238,9 +219,8 @@ def _catalogue() -> dict[str, Problem]:
                      {"material": "gas", "rho": 1.0, "velocity": [0.0], "p": 0.01, "region": {"box": {"lower": [0.1], "upper": [0.9]}}},
                      {"material": "gas", "rho": 1.0, "velocity": [0.0], "p": 100.0, "region": {"box": {"lower": [0.9], "upper": [1.0]}}}]},
         woodward_colella_reference, "max rho, N = 400")
-    p["noh-planar"] = Problem(noh_scene("cartesian"), noh_error(1), "post-shock rho, N = 200")
-    p["noh-cylindrical"] = Problem(noh_scene("cylindrical"), noh_error(2), "post-shock rho, N = 200")
-    p["noh-spherical"] = Problem(noh_spherical_scene(), noh_error(3), "post-shock rho, 80 x 80 (r, z)", radial_inflow)
+    for name, geometry in (("planar", "cartesian"), ("cylindrical", "cylindrical"), ("spherical", "spherical")):
+        p[f"noh-{name}"] = Problem(noh_scene(geometry), noh_error, "worst post-shock rho, N = 200")
     p["sedov-3d"] = Problem(sedov_3d_scene(), sedov_radius_error(3, 1.0), "shock radius, 32^3 octant")
     p["water-air"] = Problem(builtin("water-air-shock-tube"), riemann_l1, "L1(rho), N = 1000")
     p["water-air-cavitation"] = Problem(cavitation_scene(), cavitation_state, "max alpha(air), N = 200")
@@ -275,8 +255,6 @@ def run_problem(name: str, numerics: Optional[dict] = None, problem: Optional[Pr
     if numerics is not None:
         scene["numerics"] = numerics
     sim = Simulation(load_scene(scene))
-    if problem.prepare is not None:
-        problem.prepare(sim)
     try:
         sim.run()
     except NumericalFailure as err:
