@@ -226,14 +226,15 @@ class SceneBase(StrictModel):
 
     @model_validator(mode="after")
     def _axis_boundary(self):
-        """Curvilinear grids: the side r = 0 is the axis, a reflective boundary (its face
-        area is exactly 0); r is never periodic."""
+        """Curvilinear grids: the side r = 0 is the axis (the centre of a spherical grid), a
+        reflective boundary (its face area is exactly 0); r is never periodic."""
         grid, sides = self.grid, self.boundaries.x
         if grid.geometry in CURVILINEAR_AXES and sides is not None:
             if "periodic" in sides:
                 raise KeyedValueError("boundaries.x", f"axis 0 of a {grid.geometry} grid is the radius r, which cannot be periodic")
             if grid.lower[0] == 0.0 and sides[0] != "reflective":
-                raise KeyedValueError("boundaries.x", f"the lower r side of a {grid.geometry} grid at r = 0 is the axis: it must be reflective, got {sides[0]!r}")
+                where = "centre" if grid.geometry == "spherical" else "axis"
+                raise KeyedValueError("boundaries.x", f"the lower r side of a {grid.geometry} grid at r = 0 is the {where}: it must be reflective, got {sides[0]!r}")
         return self
 
     def _check_region(self, region: Optional[Region], key: str) -> None:

@@ -1,8 +1,8 @@
-"""Cylindrical (1D, r) and axisymmetric (2D, r-z) geometry: metrics, the hoop term,
-conservation, agreement with Cartesian and exact solutions, and the scene checks.
+"""Cylindrical (1D, r), axisymmetric (2D, r-z) and spherical (1D, r) geometry: metrics, the
+hoop term, conservation, agreement with Cartesian and exact solutions, and the scene checks.
 
-Metrics are per radian of azimuth (``core/geometry.py``), so totals are those of a
-1-radian wedge: ``2 pi`` times them is the whole cylinder.
+Metrics are per radian of azimuth (per steradian in spherical grids; ``core/geometry.py``),
+so totals are those of a 1-radian wedge: ``2 pi`` times them is the whole cylinder.
 """
 
 import math
@@ -22,9 +22,9 @@ INNER, OUTER, R0 = {"rho": 1.0, "p": 1.0}, {"rho": 0.125, "p": 0.1}, 0.4
 AV = {"artificial_viscosity": {"a": 0.9, "b": 0.5}}
 
 
-def cylindrical(n, upper, initial, outer="transmissive", numerics=None, run=None):
+def cylindrical(n, upper, initial, outer="transmissive", numerics=None, run=None, geometry="cylindrical"):
     return {
-        "grid": {"geometry": "cylindrical", "cells": [n], "lower": [0.0], "upper": [upper]},
+        "grid": {"geometry": geometry, "cells": [n], "lower": [0.0], "upper": [upper]},
         "materials": GAS,
         "initial": initial,
         "boundaries": {"x": ["reflective", outer]},
@@ -104,6 +104,21 @@ def test_metrics_are_exact_rings_and_mirrored_in_ghosts(geometry, cells, upper):
     assert math.isclose(grid.cell_volumes.sum(), 0.5 * upper[0] ** 2 * (upper[1] if len(upper) > 1 else 1.0), rel_tol=1e-14)
 
 
+def test_spherical_metrics_are_exact_shells_and_mirrored_in_ghosts():
+    grid = Grid((8,), (0.0,), (2.0,), "spherical")
+    dr, g = grid.spacing3[0], grid.n_ghost
+    r = (np.arange(grid.shape[0] + 1) - g) * dr
+    inner = slice(g, g + 8)
+    np.testing.assert_allclose(grid.volume[inner], (r[1:] ** 3 - r[:-1] ** 3)[inner] / 3.0, rtol=1e-15)
+    np.testing.assert_array_equal(grid.area[0], r * r)
+    assert grid.area[0][g] == 0.0  # the centre
+    assert np.all(grid.volume > 0.0)
+    np.testing.assert_array_equal(grid.volume[:g], grid.volume[g : 2 * g][::-1])
+    # the hoop term's area difference is the integral of 2 r over the cell: the source 2 p / r per steradian
+    np.testing.assert_allclose(np.diff(grid.area[0])[inner], (r[1:] ** 2 - r[:-1] ** 2)[inner], rtol=1e-14)
+    assert math.isclose(grid.cell_volumes.sum(), 2.0**3 / 3.0, rel_tol=1e-14)
+
+
 # ------------------------------------------------------- (d) rest state
 REST = [{"material": "gas", "rho": 1.3, "p": 2.7e5}]
 
@@ -117,8 +132,10 @@ REST = [{"material": "gas", "rho": 1.3, "p": 2.7e5}]
         axisymmetric((40, 16), (1.0, 0.4), REST, "reflective", ("reflective", "reflective"), {"order": 2}, {"t_end": 1.0, "max_steps": 100}),
         # 1000 steps: with the artificial viscosity the round-off of the hoop term is not amplified
         cylindrical(100, 1.0, REST, "reflective", AV, {"t_end": 1.0, "max_steps": 1000}),
+        cylindrical(100, 1.0, REST, "reflective", run={"t_end": 1.0, "max_steps": 100}, geometry="spherical"),
+        cylindrical(100, 1.0, REST, "reflective", {"order": 2}, {"t_end": 1.0, "max_steps": 100}, geometry="spherical"),
     ],
-    ids=["cyl-1", "cyl-2", "axi-1", "axi-2", "cyl-1-av-1000"],
+    ids=["cyl-1", "cyl-2", "axi-1", "axi-2", "cyl-1-av-1000", "sph-1", "sph-2"],
 )
 def test_uniform_rest_state_stays_at_rest(scene):
     result = shockmix.run(scene)
@@ -132,9 +149,9 @@ def test_uniform_rest_state_stays_at_rest(scene):
 
 
 # ------------------------------------------------------ (e) conservation
-def closed_cylinder_1d(order):
+def closed_cylinder_1d(order, geometry="cylindrical", numerics=AV):
     initial = [{"material": "gas", **OUTER}, {"material": "gas", **INNER, "region": {"box": {"lower": [0.3], "upper": [0.5]}}}]
-    return cylindrical(100, 1.0, initial, "reflective", {"order": order, **AV}, {"t_end": 10.0, "max_steps": 600})
+    return cylindrical(100, 1.0, initial, "reflective", {"order": order, **numerics}, {"t_end": 10.0, "max_steps": 600}, geometry)
 
 
 def closed_cylinder_2d(order, z=("reflective", "reflective")):
@@ -148,8 +165,12 @@ def closed_cylinder_2d(order, z=("reflective", "reflective")):
 
 @pytest.mark.parametrize(
     "scene",
-    [closed_cylinder_1d(1), closed_cylinder_1d(2), closed_cylinder_2d(1), closed_cylinder_2d(2, ("periodic", "periodic"))],
-    ids=["cyl-1", "cyl-2", "axi-1-closed", "axi-2-z-periodic"],
+    [
+        closed_cylinder_1d(1), closed_cylinder_1d(2), closed_cylinder_2d(1), closed_cylinder_2d(2, ("periodic", "periodic")),
+        # default numerics: viscosity and the artificial heat flux (curvilinear grids)
+        closed_cylinder_1d(1, numerics={}), closed_cylinder_1d(1, "spherical", {}), closed_cylinder_1d(2, "spherical"),
+    ],
+    ids=["cyl-1", "cyl-2", "axi-1-closed", "axi-2-z-periodic", "cyl-1-default", "sph-1-default", "sph-2"],
 )
 def test_mass_and_energy_are_conserved_in_a_closed_cylinder(scene):
     result = shockmix.run(scene)
@@ -249,6 +270,21 @@ def test_sedov_cylindrical_shock_radius(overrides):
     assert abs(measured / exact - 1.0) <= 0.03
 
 
+def test_sedov_spherical_shock_radius():
+    """E = 1 J (the whole sphere, the measure of ``sedov_shock_radius``; the per-steradian
+    diagnostics hold E / 4 pi) in r < 0.012 m, the first 2 of 200 cells, default numerics."""
+    gamma, radius, energy = 1.4, 0.012, 1.0
+    deposit = (gamma - 1.0) * energy / (4.0 / 3.0 * math.pi * radius**3)
+    initial = [{"material": "gas", "rho": 1.0, "p": 1e-6}, {"material": "gas", "rho": 1.0, "p": deposit, "region": {"box": {"lower": [0.0], "upper": [radius]}}}]
+    result = shockmix.run(cylindrical(200, 1.2, initial, run={"t_end": 0.5}, geometry="spherical"))
+    per_steradian = result.diagnostics["initial"]["energy"]
+    measured = shock_radius_from_peak(result.centers[0], result.fields["rho"])
+    exact = sedov_shock_radius(energy, 1.0, result.time, gamma, 3)
+    print(f"Sedov spherical, 200 cells: {result.steps} steps, shock radius {measured:.4f} m, exact {exact:.4f} m, error {measured / exact - 1:+.2%}")
+    assert math.isclose(per_steradian * 4.0 * math.pi, energy + 4.0 / 3.0 * math.pi * (1.2**3 - radius**3) * 1e-6 / (gamma - 1.0), rel_tol=1e-12)
+    assert abs(measured / exact - 1.0) <= 0.03
+
+
 # ------------------------------------------------------ (f) scene checks
 BASE = cylindrical(10, 1.0, REST, "reflective", run={"t_end": 0.1})
 
@@ -262,7 +298,9 @@ BASE = cylindrical(10, 1.0, REST, "reflective", run={"t_end": 0.1})
         (["grid.lower=[-0.5]"], "grid.lower", "must be >= 0"),
         (["boundaries.x=[transmissive, reflective]"], "boundaries.x", "must be reflective"),
         (["boundaries.x=[periodic, periodic]"], "boundaries.x", "cannot be periodic"),
-        (["grid.geometry=spherical"], "grid.geometry", "cylindrical"),
+        (["grid.geometry=polar"], "grid.geometry", "spherical"),
+        (["grid.geometry=spherical", "grid.cells=[4, 4]", "grid.lower=[0, 0]", "grid.upper=[1, 1]", "boundaries.y=[reflective, reflective]"], "grid.cells", "1 axis"),
+        (["grid.geometry=spherical", "boundaries.x=[transmissive, transmissive]"], "boundaries.x", "must be reflective"),
     ],
 )
 def test_curvilinear_scene_checks(overrides, key, words):
