@@ -144,10 +144,11 @@ class Simulation:
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
         self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
-        #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
-        self.mixture = Mixture(self, used_materials(scene)) if needs_mixture(scene) else None
+        single = not needs_mixture(scene)
         #: the Euler stage's face terms: artificial viscosity (a, b, expansion, strong_expansion) and heat flux h
-        self.viscosity = euler_coefficients(scene.numerics, self.mixture is None, grid.curvilinear)
+        self.viscosity = euler_coefficients(scene.numerics, single, grid.curvilinear)
+        #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
+        self.mixture = None if single else Mixture(self, used_materials(scene))
         if self.mixture is None:
             self.material = scene.initial[0].material
             self.eos = build_eos(scene.materials[self.material], self.registry)

@@ -1,12 +1,12 @@
 """Default numerics: order 1 without an ``artificial_viscosity`` key gets the default viscosity,
-which damps the rest state's acoustic modes that the inviscid step amplifies; the viscous
-pressure acts as a scalar pressure in curvilinear grids; a stop names the cell."""
+which damps the rest state's acoustic modes that the inviscid step amplifies; the default
+heat flux; a stop names the cell (converging shocks: ``tests/test_focus.py``)."""
 
 import pytest
 
 import shockmix
-from shockmix.errors import NumericalFailure
-from shockmix.schemas.scene import DEFAULT_VISCOSITY
+from shockmix.errors import NumericalFailure, SceneError
+from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, DEFAULT_VISCOSITY
 from shockmix.validation.stress import PROBLEMS, rest_state_growth, run_problem
 
 
@@ -25,6 +25,21 @@ def test_absent_key_gets_the_default_at_order_1_only():
     assert shockmix.load_scene("toro-3").numerics.artificial_viscosity.model_dump() == {"a": 0.9, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.0}
 
 
+def test_heat_flux_by_default_in_single_material_curvilinear_scenes_at_order_1():
+    def h(scene, *overrides):
+        return shockmix.Simulation(shockmix.load_scene(scene, list(overrides))).viscosity[4]
+
+    assert h("sedov-cylindrical") == DEFAULT_HEAT_FLUX
+    assert h("sedov-cylindrical", "numerics.order=2") == 0.0
+    assert h("sedov-cylindrical", "numerics.artificial_heat_flux=0") == 0.0
+    assert h("sod") == 0.0
+    assert h("sod", "numerics.artificial_heat_flux=0.25") == 0.25
+    with pytest.raises(SceneError) as err:
+        h("water-air-shock-tube", "numerics.artificial_heat_flux=0.1")
+    print(err.value)
+    assert err.value.key == "numerics.artificial_heat_flux" and "single-material" in str(err.value)
+
+
 @pytest.mark.parametrize("gamma, cfl", [(1.4, 0.4), (1.4, 0.9), (5.0 / 3.0, 0.4), (5.0 / 3.0, 0.9), (3.0, 0.4)])
 def test_default_viscosity_damps_the_rest_state(gamma, cfl):
     growth = rest_state_growth(None, cfl, gamma=gamma)
@@ -32,13 +47,6 @@ def test_default_viscosity_damps_the_rest_state(gamma, cfl):
     print(f"rest state, gamma {gamma:.3g}, CFL {cfl}: {growth:+.3%} per step (inviscid {inviscid:+.3%})")
     assert inviscid > 0.005
     assert growth < 0.0
-
-
-def test_cylindrical_noh_runs_with_the_viscous_hoop_term():
-    """Cold (p0 = 1e-6) cylindrical implosion: it stopped at step 39 while q had no hoop part."""
-    outcome = run_problem("noh-cylindrical")
-    assert outcome.finished, outcome.reason
-    assert -0.1 <= outcome.error <= 0.0  # mean density behind the shock against 16
 
 
 def test_a_stop_names_the_cell_time_and_state():

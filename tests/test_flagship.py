@@ -83,9 +83,11 @@ def test_flagship_scene():
     print(
         f"\ndupont-cylinder: {result.steps} steps, rejected {d['rejected']}; peak p axis {axis.max() / 1e9:.1f} GPa at {t[axis.argmax()] * 1e6:.2f} us, "
         f"mid-radius {mid.max() / 1e9:.1f} GPa at {t[mid.argmax()] * 1e6:.2f} us; peak T mid-radius {np.nanmax(probes[:, 1, 2]):.0f} K; "
-        f"diamond yield {yield_:.4f}, first diamond at {t[np.argmax(d['converted'] > 0)] * 1e6:.2f} us"
+        f"diamond yield {yield_:.4f}, first diamond at {t[np.argmax(d['converted'] > 0)] * 1e6:.2f} us; "
+        f"axis T in [{probes[:, 0, 2].min():.1f}, {probes[:, 0, 2].max():.0f}] K"
     )
     assert result.time == 5e-6
+    assert probes[:, 0, 2].min() > 0.0  # the axis cell at every step, focus included (measured >= 298.5 K)
     assert abs(carbon[-1] / carbon[0] - 1.0) <= 1e-12
     assert mid.max() > 30e9  # the converging shock passes mid-radius above the 30 GPa onset
     assert yield_ > 0.5

@@ -1,13 +1,13 @@
 """The stress suite at the default numerics (``shockmix.validation.stress``; report:
 ``python -m benchmarks.stress``): every problem runs to its end with positive density and
 finite pressure, and its error against the exact or reference solution stays within a
-bound measured with margin. Sedov 3D and spherical Noh run here on coarser grids."""
+bound measured with margin. Sedov 3D runs here on a coarser grid."""
 
 import dataclasses
 
 import pytest
 
-from shockmix.validation.stress import PROBLEMS, noh_spherical_scene, run_problem, sedov_3d_scene
+from shockmix.validation.stress import PROBLEMS, run_problem, sedov_3d_scene
 
 #: problem -> (lowest, highest) admissible error (the report's figure lies inside)
 BOUNDS = {
@@ -18,9 +18,10 @@ BOUNDS = {
     "toro-5": (0.0, 2.781e-1),  # docs/validation.md
     "leblanc": (0.0, 4e-3),
     "woodward-colella": (4.0, 6.5),  # peak density
-    "noh-planar": (-0.01, 0.01),
-    "noh-cylindrical": (-0.1, 0.0),
-    "noh-spherical": (-0.5, 0.0),  # 60 x 60 here (the report: 80 x 80)
+    # Noh: the worst density error from the 3rd cell off the centre to 3 cells behind the shock
+    "noh-planar": (-0.045, 0.01),
+    "noh-cylindrical": (-0.125, 0.0),
+    "noh-spherical": (-0.2, 0.0),
     "sedov-3d": (0.0, 0.06),  # 24^3 here (the report: 32^3)
     "water-air": (0.0, 4.5),
     "water-air-cavitation": (0.5, 1.0),  # the air takes the cavity
@@ -34,7 +35,6 @@ BOUNDS = {
     "toro-3-cfl-0.9": (0.0, 1.135e-1),
 }
 COARSE = {
-    "noh-spherical": noh_spherical_scene(cells=60),
     "sedov-3d": sedov_3d_scene(cells=24),
 }
 

@@ -146,14 +146,14 @@ def riemann_l1(sim) -> tuple[float, str]:
     return float(np.sum(np.abs(sim.field("rho") - exact["rho"]) * np.diff(edges)) / (hi - lo)), "L1(rho)"
 
 
-def noh_band(sim, skip: int = 3) -> tuple[np.ndarray, np.ndarray]:
+def noh_band(sim, centre: int = 3, shock: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """Cell centres r and relative density errors rho / 4^nu - 1 of a 1D Noh run (planar,
-    cylindrical or spherical) between ``skip`` cells from the wall, axis or centre and
-    ``skip`` cells behind the exact shock r_s = t / 3 (the shocked region short of the
+    cylindrical or spherical) from the ``centre``-th cell off the wall, axis or centre to
+    ``shock`` cells behind the exact shock r_s = t / 3 (the shocked region short of the
     shock's smeared front)."""
     nu = NOH_GEOMETRIES[sim.grid.geometry]
     r, dr = sim.grid.centers[0], sim.grid.spacing[0]
-    band = (np.arange(r.size) >= skip) & (r < NOH_SHOCK_SPEED * sim.t - skip * dr)
+    band = (np.arange(r.size) >= centre) & (r < NOH_SHOCK_SPEED * sim.t - shock * dr)
     return r[band], sim.field("rho")[band] / 4.0**nu - 1.0
 
 
