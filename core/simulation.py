@@ -120,19 +120,18 @@ class Result:
     summary: dict = field(default_factory=dict)
 
 
-def euler_coefficients(numerics, single_material: bool, curvilinear: bool) -> np.ndarray:
-    """``[a, b, expansion, strong_expansion, h]`` of the Euler stage: the scene's artificial
-    viscosity (zeros without) and heat flux coefficient ``artificial_heat_flux``; when absent,
-    :data:`DEFAULT_HEAT_FLUX` at order 1 in single-material curvilinear scenes (where a shock
-    can focus on the axis or centre), else 0. The heat flux conducts the cells' specific
-    internal energy, a temperature only within one material: a multi-material scene that asks
-    for it is refused."""
-    av, h = numerics.artificial_viscosity, numerics.artificial_heat_flux
+def heat_flux_coefficient(numerics, single_material: bool, curvilinear: bool) -> float:
+    """The artificial heat flux coefficient h of the Euler stage (``numerics.artificial_heat_flux``;
+    when absent :data:`DEFAULT_HEAT_FLUX` at order 1 in single-material curvilinear scenes,
+    where a shock can focus on the axis or centre, else 0). The heat flux conducts the cells'
+    specific internal energy, a temperature only within one material: a multi-material scene
+    that asks for it is refused."""
+    h = numerics.artificial_heat_flux
     if h is None:
-        h = DEFAULT_HEAT_FLUX if numerics.order == 1 and single_material and curvilinear else 0.0
-    elif h > 0.0 and not single_material:
+        return DEFAULT_HEAT_FLUX if numerics.order == 1 and single_material and curvilinear else 0.0
+    if h > 0.0 and not single_material:
         raise SceneError(f"the artificial heat flux acts in single-material scenes only (it conducts the specific internal energy); got {h} in a multi-material scene", "numerics.artificial_heat_flux")
-    return np.array([av.a, av.b, av.expansion, av.strong_expansion, h] if av else [0.0, 0.0, 0.0, 0.0, h])
+    return float(h)
 
 
 class Simulation:
@@ -144,9 +143,11 @@ class Simulation:
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
         self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
+        av = scene.numerics.artificial_viscosity
+        self.viscosity = np.array([av.a, av.b, av.expansion, av.strong_expansion] if av else [0.0, 0.0, 0.0, 0.0])
         single = not needs_mixture(scene)
-        #: the Euler stage's face terms: artificial viscosity (a, b, expansion, strong_expansion) and heat flux h
-        self.viscosity = euler_coefficients(scene.numerics, single, grid.curvilinear)
+        #: coefficient h of the artificial heat flux of the Euler stage (0: none)
+        self.heat_flux = heat_flux_coefficient(scene.numerics, single, grid.curvilinear)
         #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
         self.mixture = None if single else Mixture(self, used_materials(scene))
         if self.mixture is None:

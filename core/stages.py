@@ -13,7 +13,7 @@ from .errors import StepRejected
 from .kernels.boundary import fill_ghosts
 from .kernels.fields import internal_energy
 from .kernels.muscl import euler_stage2, final_stage2, lagrange_stage2
-from .kernels.split_step import euler_stage, final_stage, lagrange_stage
+from .kernels.split_step import add_heat_flux, euler_stage, final_stage, lagrange_stage
 from .kernels.transport_fractions import transport_fractions
 from .stage_context import SourceStage, StageContext
 
@@ -74,6 +74,8 @@ class EulerStage:
             euler_stage(s.rho, s.W, s.E, s.p, s.c, grid.volume, *grid.area, grid.ghosts, dt, sim.viscosity, sim.Wb, sim.Eb)
         else:
             euler_stage2(s.rho, s.W, s.E, s.p, s.c, s.c if s.cf is None else s.cf, grid.volume, *grid.area, grid.ghosts, dt, sim.viscosity, sim.limiter, sim.Wb, sim.Eb)
+        if sim.heat_flux > 0.0:
+            add_heat_flux(s.rho, s.W, s.e, s.c, grid.volume, *grid.area, grid.ghosts, dt, sim.heat_flux, sim.Eb)
         fill_state_ghosts(sim, s.rho, sim.Wb, sim.Eb)
 
 

@@ -27,7 +27,7 @@ def test_absent_key_gets_the_default_at_order_1_only():
 
 def test_heat_flux_by_default_in_single_material_curvilinear_scenes_at_order_1():
     def h(scene, *overrides):
-        return shockmix.Simulation(shockmix.load_scene(scene, list(overrides))).viscosity[4]
+        return shockmix.Simulation(shockmix.load_scene(scene, list(overrides))).heat_flux
 
     assert h("sedov-cylindrical") == DEFAULT_HEAT_FLUX
     assert h("sedov-cylindrical", "numerics.order=2") == 0.0

@@ -52,7 +52,7 @@ from numba import njit, prange
 
 from .options import INLINE, PARALLEL
 from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
-from .split_step import _face_area, _offset, heat_flux, hoop_viscosity, n_rows, pressure_force, row, transported, viscous_pressure
+from .split_step import _face_area, _offset, hoop_viscosity, n_rows, pressure_force, row, transported, viscous_pressure
 
 @njit(**INLINE)
 def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
@@ -110,8 +110,8 @@ def star_density(rK, x):
 
 @njit(**PARALLEL)
 def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, av, limiter, Wb, Eb):
-    """Stage 1, second order: pressure forces with the sampled acoustic face states (viscosity,
-    axis cell and heat flux as in :func:`.split_step.euler_stage`)."""
+    """Stage 1, second order: pressure forces with the sampled acoustic face states (viscosity
+    and axis cell as in :func:`.split_step.euler_stage`)."""
     n0, n1 = rho.shape[0], rho.shape[1]
     g0 = ghosts[0]
     nd = W.shape[3]
@@ -132,10 +132,8 @@ def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, a
                 p_hi, w_hi, q_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, av)
                 p_lo += q_lo
                 p_hi += q_hi
-                h_lo = heat_flux(rho, c, W, E, d, i - di, j - dj, k - dk, i, j, k, av[4])
-                h_hi = heat_flux(rho, c, W, E, d, i, j, k, i + di, j + dj, k + dk, av[4])
                 Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p[i, j, k] + hoop_viscosity(q_lo, q_hi, a_lo), a_lo, a_hi)
-                dE += (p_hi * w_hi + h_hi) * a_hi - (p_lo * w_lo + h_lo) * a_lo
+                dE += p_hi * w_hi * a_hi - p_lo * w_lo * a_lo
             Eb[i, j, k] = E[i, j, k] - scale * dE
 
 

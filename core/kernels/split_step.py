@@ -18,8 +18,10 @@ along r: ``q_c = 0``, the viscous force ``-(1/A) d(A q)/dr`` and the heating ``-
 work on the convergence ``u/r`` of the flow), except in the cell on the axis (lower face
 area exactly 0), where the compression is isotropic and ``q_c = (q_L + q_R)/2`` makes q a
 scalar pressure: without it nothing pushes back on the axis cell, whose velocity then stays
-near the inflow's. With ``h = av[4] > 0`` the energy also carries the artificial heat flux
-``H_f`` of :func:`heat_flux` through every face: ``Ebar -= dt/(rho V) sum_d [H_f A_f]_L^R``.
+near the inflow's. With a heat flux coefficient ``h > 0``, :func:`add_heat_flux` then adds
+the artificial heat flux ``H_f`` of :func:`heat_flux` through every face to the energy:
+``Ebar -= dt/(rho V) sum_d [H_f A_f]_L^R`` (a separate pass: the Euler stage without it
+keeps its speed).
 ``dM[i, j, k, d]`` is the flux through the lower face of cell ``(i, j, k)`` along
 ``d``, positive along +d. Every face value is computed with its two cells in
 (lower, upper) order, so both cells of a face see the same bits and the sums
@@ -98,25 +100,40 @@ def viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av):
 
 
 @njit(**INLINE)
-def heat_flux(rho, c, W, E, d, iL, jL, kL, iR, jR, kR, h):
+def heat_flux(rho, c, e, W, d, iL, jL, kL, iR, jR, kR, h):
     """Artificial heat flux through a face [W/m^2], positive along +d, after Noh (J. Comput.
     Phys. 72, 78, 1987): ``H = h rho_m c_m (e_L - e_R)`` where the face is in compression
     (normal velocity jump ``du < 0``), 0 elsewhere; ``rho_m``, ``c_m`` the smaller of the two
-    cells' density and sound speed, ``e = E - |W|^2/2``. Noh's ``h rho c dx de/dx`` with the
-    gradient over the face; the smaller values bound the energy a cell exchanges per step by
-    ``h CFL (A_lo + A_hi) dx / V`` of its own (2 h CFL; 3 h CFL in a sphere's centre cell)."""
-    if h > 0.0:
-        du = W[iR, jR, kR, d] - W[iL, jL, kL, d]
-        if du < 0.0:
-            kL2 = 0.0
-            kR2 = 0.0
-            for q in range(W.shape[3]):
-                kL2 += W[iL, jL, kL, q] * W[iL, jL, kL, q]
-                kR2 += W[iR, jR, kR, q] * W[iR, jR, kR, q]
-            eL = E[iL, jL, kL] - 0.5 * kL2
-            eR = E[iR, jR, kR] - 0.5 * kR2
-            return h * min(rho[iL, jL, kL], rho[iR, jR, kR]) * min(c[iL, jL, kL], c[iR, jR, kR]) * (eL - eR)
+    cells' density and sound speed, ``e`` the specific internal energy. Noh's
+    ``h rho c dx de/dx`` with the gradient over the face; the smaller values bound the energy a
+    cell exchanges per step by ``h CFL (A_lo + A_hi) dx / V`` of its own (2 h CFL; 3 h CFL in
+    a sphere's centre cell)."""
+    if W[iR, jR, kR, d] < W[iL, jL, kL, d]:
+        return h * min(rho[iL, jL, kL], rho[iR, jR, kR]) * min(c[iL, jL, kL], c[iR, jR, kR]) * (e[iL, jL, kL] - e[iR, jR, kR])
     return 0.0
+
+
+@njit(**PARALLEL)
+def add_heat_flux(rho, W, e, c, volume, area0, area1, area2, ghosts, dt, h, Eb):
+    """``Eb -= dt/(rho V) sum_d [H_f A_f]_lower^upper`` with the heat flux :func:`heat_flux` of
+    coefficient ``h`` of the state ``rho, W, e, c`` (ghosts included; interior cells of ``Eb``,
+    the caller fills its ghosts)."""
+    n0, n1 = rho.shape[0], rho.shape[1]
+    g0 = ghosts[0]
+    for r in prange(n_rows(rho.shape, ghosts)):
+        j, k = row(r, ghosts, n1)
+        for i in range(g0, n0 - g0):
+            dE = 0.0
+            for d in range(3):
+                if ghosts[d] == 0:
+                    continue
+                di, dj, dk = _offset(d)
+                a_lo = _face_area(area0, area1, area2, d, i)
+                a_hi = area0[i + 1] if d == 0 else a_lo
+                h_lo = heat_flux(rho, c, e, W, d, i - di, j - dj, k - dk, i, j, k, h)
+                h_hi = heat_flux(rho, c, e, W, d, i, j, k, i + di, j + dj, k + dk, h)
+                dE += h_hi * a_hi - h_lo * a_lo
+            Eb[i, j, k] -= dt / (rho[i, j, k] * volume[i]) * dE
 
 
 @njit(**INLINE)
@@ -130,7 +147,7 @@ def hoop_viscosity(q_lo, q_hi, a_lo):
 @njit(**PARALLEL)
 def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb, Eb):
     """Stage 1: intermediate velocity ``Wb`` and energy ``Eb`` from pressure forces (with the
-    artificial viscosity ``av[:4]``) and the artificial heat flux (``h = av[4]``)."""
+    artificial viscosity ``av``)."""
     n0, n1 = rho.shape[0], rho.shape[1]
     g0 = ghosts[0]
     nd = W.shape[3]
@@ -153,11 +170,9 @@ def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb
                 p_hi = 0.5 * (p[i, j, k] + p[i + di, j + dj, k + dk]) + q_hi
                 w_lo = 0.5 * (W[i - di, j - dj, k - dk, d] + W[i, j, k, d])
                 w_hi = 0.5 * (W[i, j, k, d] + W[i + di, j + dj, k + dk, d])
-                h_lo = heat_flux(rho, c, W, E, d, i - di, j - dj, k - dk, i, j, k, av[4])
-                h_hi = heat_flux(rho, c, W, E, d, i, j, k, i + di, j + dj, k + dk, av[4])
                 p_c = p[i, j, k] + hoop_viscosity(q_lo, q_hi, a_lo)
                 Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p_c, a_lo, a_hi)
-                dE += (p_hi * w_hi + h_hi) * a_hi - (p_lo * w_lo + h_lo) * a_lo
+                dE += p_hi * w_hi * a_hi - p_lo * w_lo * a_lo
             Eb[i, j, k] = E[i, j, k] - scale * dE
 
 
