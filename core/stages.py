@@ -66,7 +66,7 @@ def describe_cell(sim, state, cell) -> str:
 
 class EulerStage:
     name = "euler"
-    summary = "pressure forces: intermediate velocity and energy (+ artificial viscosity)"
+    summary = "pressure forces: intermediate velocity and energy (+ artificial viscosity, artificial heat flux)"
 
     def run(self, sim, dt):
         s, grid = sim.state, sim.grid

@@ -11,7 +11,9 @@ same face values the stages use, with the sign of the outward normal (``-1`` low
 ``p_f``, ``W_f`` are those of :func:`.split_step.euler_stage` (order 1) or the sampled
 acoustic face state of :func:`.muscl.euler_stage2` (order 2); the donors those of the
 final stage of that order. Reflective faces have ``W_f = 0`` and ``dM_f = 0``: they carry
-the pressure momentum flux only. Summed over the cells, the stages change the domain
+the pressure momentum flux only. The artificial heat flux crosses no boundary face (a
+transmissive or reflective ghost cell has the interior cell's ``e``; periodic sides are
+skipped). Summed over the cells, the stages change the domain
 totals by minus this outflow to round-off, except the radial momentum of curvilinear
 grids, which also has the hoop source ``p_c (A_hi - A_lo)``. Units: kg, kg m/s, J (per
 radian in curvilinear grids).
