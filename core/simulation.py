@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from shockmix.schemas.scene import DEFAULT_HEAT_FLUX
+
 from .anomalies import AnomalyCounter
 from .errors import NumericalFailure, SceneError, StepRejected
 from .grid import Grid
@@ -68,7 +70,7 @@ class Diagnostics:
     #: ``output.probes``: per accepted step an array (probes x PROBE_FIELDS)
     probes: list = field(default_factory=list)
     #: per accepted step the cumulative net outflow through the domain boundary since t = 0
-    #: [mass [kg], momentum per axis [kg m/s], energy [J]] (per radian in curvilinear grids)
+    #: [mass [kg], momentum per axis [kg m/s], energy [J]] (per radian in cylindrical and axisymmetric grids, per steradian in spherical ones)
     boundary_flux: list = field(default_factory=list)
     #: the anomaly kinds of the scene (:mod:`shockmix.anomalies`) and per accepted step their
     #: counts (-1: not recorded, in steps resumed from a file that has no anomaly table)
@@ -118,6 +120,20 @@ class Result:
     summary: dict = field(default_factory=dict)
 
 
+def heat_flux_coefficient(numerics, single_material: bool, curvilinear: bool) -> float:
+    """The artificial heat flux coefficient h of the Euler stage (``numerics.artificial_heat_flux``;
+    when absent :data:`DEFAULT_HEAT_FLUX` at order 1 in single-material curvilinear scenes,
+    where a shock can focus on the axis or centre, else 0). The heat flux conducts the cells'
+    specific internal energy, a temperature only within one material: a multi-material scene
+    that asks for it is refused."""
+    h = numerics.artificial_heat_flux
+    if h is None:
+        return DEFAULT_HEAT_FLUX if numerics.order == 1 and single_material and curvilinear else 0.0
+    if h > 0.0 and not single_material:
+        raise SceneError(f"the artificial heat flux acts in single-material scenes only (it conducts the specific internal energy); got {h} in a multi-material scene", "numerics.artificial_heat_flux")
+    return float(h)
+
+
 class Simulation:
     def __init__(self, scene, registry: Registry | None = None):
         self.scene = scene
@@ -126,11 +142,14 @@ class Simulation:
         self.boundary_kinds = np.full((3, 2), TRANSMISSIVE, dtype=np.int64)
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
+        self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
         av = scene.numerics.artificial_viscosity
         self.viscosity = np.array([av.a, av.b, av.expansion, av.strong_expansion] if av else [0.0, 0.0, 0.0, 0.0])
-        self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
+        single = not needs_mixture(scene)
+        #: coefficient h of the artificial heat flux of the Euler stage (0: none)
+        self.heat_flux = heat_flux_coefficient(scene.numerics, single, grid.curvilinear)
         #: multi-material scenes: the materials, their EOS and the closure rule; None with one material
-        self.mixture = Mixture(self, used_materials(scene)) if needs_mixture(scene) else None
+        self.mixture = None if single else Mixture(self, used_materials(scene))
         if self.mixture is None:
             self.material = scene.initial[0].material
             self.eos = build_eos(scene.materials[self.material], self.registry)
