@@ -20,6 +20,8 @@ once per step; no Python runs per cell.
 Each instance declares its admissible ``bounds`` (:class:`Bounds`): the density and
 specific-internal-energy ranges inside which its kernels are valid. EOS with a
 meaningful temperature inverse also implement ``state_from_pT(p, T) -> (rho, e)``.
+A class whose admissible states all have ``p > 0`` (a gas: it cannot follow a mixture
+into tension) sets ``holds_tension = False`` (:mod:`shockmix.kernels.tension`).
 """
 
 from __future__ import annotations
@@ -101,6 +103,8 @@ class EquationOfState:
     energy_point: ClassVar[Callable]
     gruneisen_point: ClassVar[Callable]
     state_kernel: ClassVar[Callable]
+    #: False where every admissible state has p > 0 (ideal gas, detonation products)
+    holds_tension: ClassVar[bool] = True
 
     def __init_subclass__(cls, kernels: Mapping | None = None, **kwargs):
         """``kernels=globals()`` of a plugin module binds its kernels by the names in :data:`KERNELS`."""

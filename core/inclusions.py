@@ -111,7 +111,9 @@ class Inclusions:
             if cfg.material in carriers:
                 raise SceneError(f"{cfg.material!r} is a carrier material of the initial state; an inclusion material must not be", f"inclusions.{i}.material")
         self.mixture = mixture
-        self.carrier = np.array([1 if name in carriers else 0 for name in mixture.names], dtype=np.int64)
+        self.carrier = np.array([K.CARRIER if name in carriers else 0 for name in mixture.names], dtype=np.int64)
+        if mixture.void >= 0:
+            self.carrier[mixture.void] = K.VOID
         self.diagrams = self._bind_diagrams(sim, mixture, carriers)
         #: ``d<q>_phase_step``: the phase-transition kernel of diagram q (:mod:`shockmix.specialise`)
         self.compiled = specialise(
@@ -197,6 +199,14 @@ class Inclusions:
             c_inc = np.asarray(eos.sound_speed(np.full(len(cells), cfg.rho), e_inc), dtype=float)
             if not (np.all(np.isfinite(e_inc)) and np.all(np.isfinite(c_inc))):
                 raise SceneError(f"rho = {cfg.rho} at the carrier's pressure is not an admissible state of {cfg.material!r}", f"inclusions.{i}.rho")
+            outside = ~eos.bounds.contains(cfg.rho, e_inc)
+            if outside.any():
+                n = int(np.argmax(outside))
+                raise SceneError(
+                    f"rho = {cfg.rho} at the carrier's pressure {p_cells[n]:.4g} Pa gives e = {e_inc[n]:.4g} J/kg, outside the admissible "
+                    f"states of {cfg.material!r} (e in [{eos.bounds.e[0]:.4g}, {eos.bounds.e[1]:.4g}] J/kg, rho in ({eos.bounds.rho[0]:.6g}, "
+                    f"{eos.bounds.rho[1]:.6g}] kg/m^3); give the inclusions a density admissible at that pressure", f"inclusions.{i}.rho",
+                )
             parts.append((cfg, m, mask, cells, e_inc))
         if not parts:
             return rho, e, X

@@ -29,6 +29,12 @@ The core then closes volume and energy exactly (``v_out`` scaled so ``sum Y v = 
 ``e_out`` shifted so ``sum Y e = e``, both round-off corrections after a converged
 solve), sets ``p = sum alpha_m p_m``, Wood's sound speed and the frozen speed, and
 records the raw residuals of the rule, the pressure mismatch and the counts.
+
+Tension: when a material of the scene gives ``spall_strength``, the mixture carries one more
+slot, :data:`VOID` (no mass, no energy), which the averaging stage opens where a cell's
+equilibrium falls below the spall strength, and keeps or closes afterwards
+(:mod:`shockmix.kernels.tension`); its openings, closings, the cells holding it and the
+largest void fraction are counted per step with the other statistics.
 """
 
 from __future__ import annotations
@@ -43,6 +49,7 @@ from pydantic import create_model
 from .errors import SceneError
 from .kernels import mixture as K
 from .kernels.boundary import fill_ghosts, fill_ghosts_components
+from .kernels.tension import tension_kernels
 from .kernels.transport_fractions import constituent_masses
 from .scene import build_eos
 from .specs import ComponentSpec
@@ -51,6 +58,8 @@ from .specialise import specialise
 
 #: the closure rule of a multi-material scene without a ``closure`` key
 DEFAULT_RULE = "pressure_relaxation"
+#: name of the void constituent of scenes whose materials have a spall strength
+VOID = "void"
 
 
 @dataclass(frozen=True)
@@ -92,20 +101,30 @@ class ClosureStats:
     energy_residual: float = 0.0
     volume_residual: float = 0.0
     iterations: int = 0
+    #: tension: cells where a void opened, closed; cells holding void after the stage; the largest void fraction
+    void_opened: int = 0
+    void_closed: int = 0
+    void_cells: int = 0
+    void_fraction: float = 0.0
+    #: cells in tension whose gas traces were kept out of the equilibrium
+    gas_held: int = 0
 
     def add(self, d: dict) -> None:
-        self.mixed_cells = max(self.mixed_cells, d["mixed_cells"])
-        self.unconverged += d["unconverged"]
-        self.failed += d["failed"]
-        self.iterations += d["iterations"]
-        for key in ("mismatch", "energy_residual", "volume_residual"):
+        for key in ("unconverged", "failed", "iterations", "void_opened", "void_closed", "gas_held"):
+            setattr(self, key, getattr(self, key) + d[key])
+        for key in ("mixed_cells", "mismatch", "energy_residual", "volume_residual", "void_cells", "void_fraction"):
             setattr(self, key, max(getattr(self, key), d[key]))
 
     def row(self) -> list:
-        return [self.mixed_cells, self.unconverged, self.failed, self.mismatch, self.energy_residual, self.volume_residual, self.iterations]
+        return [getattr(self, key) for key in STAT_KEYS]
 
 
-STAT_KEYS = ("mixed_cells", "unconverged", "failed", "mismatch", "energy_residual", "volume_residual", "iterations")
+STAT_KEYS = (
+    "mixed_cells", "unconverged", "failed", "mismatch", "energy_residual", "volume_residual", "iterations",
+    "void_opened", "void_closed", "void_cells", "void_fraction", "gas_held",
+)
+#: the STAT_KEYS that count cells (integers in the diagnostics)
+COUNT_KEYS = ("mixed_cells", "unconverged", "failed", "iterations", "void_opened", "void_closed", "void_cells", "gas_held")
 
 
 def carrier_materials(scene) -> set[str]:
@@ -133,8 +152,15 @@ def used_materials(scene) -> list[str]:
     return [name for name in scene.materials if name in used]
 
 
+def spall_strengths(scene, names) -> list:
+    """The ``spall_strength`` [Pa] of each material of ``names`` (None where it has none)."""
+    return [getattr(scene.materials[name], "spall_strength", None) for name in names]
+
+
 def needs_mixture(scene) -> bool:
-    return len(used_materials(scene)) > 1 or any(entry.constituents is not None for entry in scene.initial)
+    """More than one material, mixed initial cells, or a spall strength (the void it opens is a constituent)."""
+    used = used_materials(scene)
+    return len(used) > 1 or any(entry.constituents is not None for entry in scene.initial) or any(s is not None for s in spall_strengths(scene, used))
 
 
 class Mixture:
@@ -142,10 +168,20 @@ class Mixture:
 
     def __init__(self, sim, names: list[str]):
         scene, registry = sim.scene, sim.registry
-        self.names = list(names)
+        strengths = spall_strengths(scene, names)
+        #: the void's slot (after the materials' when one has a spall strength; -1 without)
+        self.void = len(names) if any(s is not None for s in strengths) else -1
+        if self.void >= 0 and VOID in names:
+            raise SceneError(f"{VOID!r} names the void constituent that spall opens; rename the material", f"materials.{VOID}")
+        self.names = list(names) + ([VOID] if self.void >= 0 else [])
         self.index = {name: m for m, name in enumerate(self.names)}
-        self.nm = len(names)
+        self.nm = len(self.names)
         self.eos = [build_eos(scene.materials[name], registry) for name in names]
+        #: the kernels' spall table (:mod:`shockmix.kernels.mixture`): [void slot, per slot its
+        #: spall strength [Pa] (inf: none), per slot 1 where its EOS holds tension, else 0]
+        sigma = [math.inf if s is None else s for s in strengths] + [math.inf] * (self.void >= 0)
+        tension = [float(eos.holds_tension) for eos in self.eos] + [0.0] * (self.void >= 0)
+        self.spall = np.array([float(self.void)] + sigma + tension)
         self.prms = K.material_params(self.eos)
         config = getattr(scene, "closure", None)
         rule_name = config.rule if config is not None else DEFAULT_RULE
@@ -159,7 +195,7 @@ class Mixture:
                 if getattr(scene.materials[name], "cv", 0.0) is None:
                     raise SceneError(f"closure rule {rule_name!r} needs the temperature of every material; give cv", f"materials.{name}.cv")
         self.compiled = specialise(
-            [type(eos) for eos in self.eos], [("", K.mixture_kernels, {"solve": self.rule.make_solve})],
+            [type(eos) for eos in self.eos], [("", K.mixture_kernels, {"solve": self.rule.make_solve, "void_step": tension_kernels})],
             f"EOS {[type(eos).__name__ for eos in self.eos]}, closure {rule_name}",
         )
         c = self.compiled
@@ -191,7 +227,7 @@ class Mixture:
 
     def eos_update(self, s) -> int:
         """p, c, cf of the pure cells of state ``s`` (e must be current); inadmissible count."""
-        return int(self.compiled.pure_cells_state(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, s.p, s.c, s.cf))
+        return int(self.compiled.pure_cells_state(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, self.spall, s.p, s.c, s.cf))
 
     def average(self, sim, s, mask: np.ndarray | None = None) -> int:
         """The averaging stage on state ``s`` (on the cells where ``mask`` is nonzero: then the
@@ -200,7 +236,7 @@ class Mixture:
         every = mask is None
         mask = self.everywhere if every else mask
         n_bad = self.compiled.average_mixed_cells(
-            self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, sim.grid.ghosts, self.settings, mask, s.p, s.c, s.cf, self.stats_rows,
+            self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, sim.grid.ghosts, self.settings, self.spall, mask, s.p, s.c, s.cf, self.stats_rows,
         )
         if not every:
             self.fill_ghosts(sim, s.X)
@@ -216,18 +252,18 @@ class Mixture:
 
     def temperature(self, s) -> np.ndarray:
         out = np.zeros_like(s.rho, order="F")
-        self.compiled.mixture_temperature(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, out)
+        self.compiled.mixture_temperature(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, self.spall, out)
         return out
 
     def temperature_at(self, s, cells: np.ndarray) -> np.ndarray:
         """Temperature [K] of the cells ``cells`` (padded indices, shape (n, 3))."""
         out = np.zeros(len(cells))
-        self.compiled.cells_temperature(self.prms, s.rho, s.e, s.X, cells, self.nm, out)
+        self.compiled.cells_temperature(self.prms, s.rho, s.e, s.X, cells, self.nm, self.spall, out)
         return out
 
     def phase_pressures(self, s) -> np.ndarray:
         out = np.zeros(s.X.shape[:3] + (self.nm,), order="F")
-        self.compiled.phase_pressures(self.prms, s.rho, s.e, s.X, self.nm, out)
+        self.compiled.phase_pressures(self.prms, s.rho, s.e, s.X, self.nm, self.spall, out)
         return out
 
     # ------------------------------------------------------------------ initial state

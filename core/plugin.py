@@ -25,7 +25,9 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
   kernels=globals())``; see :mod:`shockmix.eos` for their signatures and units).
   :func:`store_state` is the admissibility check of a ``state_kernel`` loop (and
   :func:`state_loop` the whole loop over a kernel returning ``(p, c^2)``), and
-  :func:`newton_step` the safeguarded step of a bracketed scalar Newton solve.
+  :func:`newton_step` the safeguarded step of a bracketed scalar Newton solve. A class
+  whose admissible states all have ``p > 0`` (a gas) sets ``holds_tension = False``; every
+  EOS config inherits the key ``spall_strength`` (the tension model of mixtures).
 * **Closure rule** (hook ``shockmix_closures``): ``config_model`` subclasses
   :class:`ClosureConfig` with the tag ``rule: Literal["<name>"]``; ``build(config)``
   returns a :class:`ClosureRule` whose ``make_solve(P, C2, EN, G, T)`` (a module-level

@@ -23,7 +23,7 @@ from .kernels.fields import internal_energy, max_signal_rate, totals
 from .kernels.muscl import heun_average
 from .kernels.reconstruction import LIMITERS
 from .kernels.transport_fractions import heun_average_fractions
-from .mixture import STAT_KEYS, Mixture, needs_mixture, used_materials
+from .mixture import COUNT_KEYS, STAT_KEYS, Mixture, needs_mixture, used_materials
 from .registry import Registry, default_registry
 from .scene import build_eos
 from .stages import compose_stages, fill_state_ghosts, transported_fields
@@ -86,7 +86,7 @@ class Diagnostics:
             d["initial"]["constituent_mass"] = self.initial_constituents
             d["constituent_mass"] = np.array(self.constituent_mass).reshape(-1, len(self.materials))
             c = np.array(self.closure, dtype=float).reshape(-1, len(STAT_KEYS))
-            d["closure"] = {key: c[:, i].astype(int) if key in ("mixed_cells", "unconverged", "failed", "iterations") else c[:, i] for i, key in enumerate(STAT_KEYS)}
+            d["closure"] = {key: c[:, i].astype(int) if key in COUNT_KEYS else c[:, i] for i, key in enumerate(STAT_KEYS)}
         if self.inclusions:
             d["inclusions"] = np.array(self.inclusions, dtype=int)
             d["converted"] = np.array(self.converted)

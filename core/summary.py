@@ -1,8 +1,10 @@
 """The result summary of a run (``result.summary``, the ``/summary`` group of the run file,
 the lines ``shockmix run`` prints): steps, rejected steps, wall time; the conservation
 residual of every total with the boundary outflow apart; peak pressure and temperature
-over the accepted steps; anomalies counted by the kernels; per phase transition its
-yield (and the mass all of them converted); per probe its peaks.
+over the accepted steps; anomalies counted by the kernels; in scenes with a spall strength
+the voids (cells where one opened, closed, the most cells holding one, the largest void
+fraction); per phase transition its yield (and the mass all of them converted); per probe
+its peaks.
 
 Conservation: for each total ``Q`` (mass, momentum per axis, energy) the residual is
 ``Q(t) - Q(0) + outflow(t)`` with ``outflow`` the cumulative net outflow through the
@@ -24,6 +26,7 @@ UNITS = {
     "steps": "1", "rejected": "1", "wall": "s", "time": "s", "t_end": "s", "residual": "1", "outflow": "1",
     "at_time": "s", "position": "m", "p_max": "Pa", "t_p_max": "s", "T_max": "K", "t_T_max": "s",
     "converted": "kg", "product_mass": "kg", "yield": "1", "count": "1",
+    "opened": "1", "closed": "1", "cells": "1", "fraction": "1", "gas_held": "1",
 }
 #: units of the totals (per radian in curvilinear grids)
 TOTAL_UNITS = {"mass": "kg", "momentum": "kg m/s", "energy": "J"}
@@ -109,6 +112,20 @@ def anomalies(d: dict) -> dict:
     return {f"closure_{key}": {"count": int(np.sum(closure[key]))} for key in ("unconverged", "failed")}
 
 
+def spall(sim, d: dict) -> dict:
+    """Scenes with a void slot (a spall strength): cell-steps where a void opened and closed,
+    the most cells holding one in a step, the largest void volume fraction, and cell-steps
+    whose gas traces were kept out of a tension equilibrium."""
+    closure = d.get("closure")
+    if sim.mixture is None or sim.mixture.void < 0 or not closure:
+        return {}
+    return {
+        "opened": int(np.sum(closure["void_opened"])), "closed": int(np.sum(closure["void_closed"])),
+        "cells": int(np.max(closure["void_cells"], initial=0)), "fraction": float(np.max(closure["void_fraction"], initial=0.0)),
+        "gas_held": int(np.sum(closure["gas_held"])),
+    }
+
+
 def yields(sim, d: dict) -> dict:
     """Per phase transition ``from->to``: the product's mass at the end [kg] and its share of
     the initial parent + product mass (the yield)."""
@@ -169,7 +186,7 @@ def summarize(sim, d: dict) -> dict:
         "conservation": conservation(sim, d),
         "peaks": sim.peaks.as_dict(),
     }
-    for key, part in (("anomalies", anomalies(d)), ("yield", yields(sim, d)), ("probes", probe_peaks(sim, d))):
+    for key, part in (("anomalies", anomalies(d)), ("spall", spall(sim, d)), ("yield", yields(sim, d)), ("probes", probe_peaks(sim, d))):
         if part:
             out[key] = part
     if "converted" in d:
@@ -212,6 +229,12 @@ def lines(summary: dict) -> list[str]:
             out.append(f"peak {name} {show(peak['value'])} at t = {si(peak['at_time'], 's')}, {where}")
     if s.get("anomalies"):
         out.append("anomalies (mixed cell-steps): " + ", ".join(f"{name.replace('_', ' ')} {entry['count']}" for name, entry in s["anomalies"].items()))
+    if s.get("spall"):
+        v = s["spall"]
+        out.append(
+            f"spall (cell-steps): void opened {v['opened']}, closed {v['closed']}; at most {v['cells']} cells voided, "
+            f"void fraction <= {v['fraction']:.3g}; gas traces held out of tension {v['gas_held']}"
+        )
     for name, entry in s.get("yield", {}).items():
         out.append(f"yield {name}: {entry['yield'] * 100:.2f} % ({entry['product_mass']:.4g} kg of product)")
     if "converted" in s:

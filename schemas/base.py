@@ -1,6 +1,8 @@
 """Base models: every scene model forbids unknown keys and is immutable once validated."""
 
-from pydantic import BaseModel, ConfigDict
+from typing import Optional
+
+from pydantic import BaseModel, ConfigDict, Field
 
 
 class KeyedValueError(ValueError):
@@ -37,3 +39,9 @@ class EOSConfig(StrictModel):
     ``eos: Literal["<name>"]`` and its parameters (SI units), each with a description."""
 
     eos: str
+    spall_strength: Optional[float] = Field(
+        None, gt=0.0,
+        description="tension [Pa] at which the material fails (spall): a cell whose equilibrium pressure falls below "
+        "-spall_strength opens a void, which carries no tension until it closes again under compression "
+        "(copper about 1.35e9, docs/numerics.md); absent: the material holds any tension its EOS admits",
+    )

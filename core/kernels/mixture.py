@@ -35,6 +35,15 @@ share the rest of the cell's volume and energy. A cell whose largest fraction is
 starts the equilibrium solve from the cell's mean state; a mixed cell whose solve finds no
 admissible equilibrium is solved once more with the constituents below ``Y_FALLBACK`` as
 traces.
+
+Scenes whose materials give a spall strength carry a *void* slot (no mass, no energy; its
+``phi`` is the void's volume per unit mass): the kernels take the scene's spall table
+``spall`` of ``1 + 2 M`` entries (``spall[0]`` the void's slot, -1 without one;
+``spall[1 + m]`` the spall strength of slot m [Pa], inf where it has none;
+``spall[1 + M + m]`` 1 where the EOS of slot m holds tension, 0 for a gas). A cell holding
+void volume is mixed, whatever its mass fractions, and so is a pure cell whose pressure is
+below its material's ``-spall``; the averaging stage opens, keeps and closes the void and
+keeps gas traces out of a tension equilibrium (:mod:`.tension`).
 """
 
 from __future__ import annotations
@@ -60,10 +69,16 @@ Y_SMALL = 1e-6
 
 #: statistics columns of the averaging kernel, per row of cells (reduced by the caller)
 STAT_MIXED, STAT_UNCONVERGED, STAT_FAILED, STAT_MISMATCH, STAT_ENERGY_RES, STAT_VOLUME_RES, STAT_ITERATIONS = range(7)
-N_STATS = 7
+#: tension (:mod:`.tension`): cells where a void opened, closed; cells holding one; the largest void
+#: fraction; cells in tension whose gas traces (below Y_FALLBACK) were kept out of the equilibrium
+STAT_VOID_OPENED, STAT_VOID_CLOSED, STAT_VOID_CELLS, STAT_VOID_FRACTION, STAT_GAS_HELD = range(7, 12)
+N_STATS = 12
 
 #: status codes returned by a closure rule's cell solver
 CONVERGED, UNCONVERGED, FAILED = 0, 1, 2
+#: what the tension step did in a cell (:func:`.tension.tension_kernels`); VOID_RETRY: solve the
+#: cell again with the constituents below Y_FALLBACK as traces (a gas trace in tension)
+VOID_NONE, VOID_OPENED, VOID_KEPT, VOID_CLOSED, VOID_RETRY = 0, 1, 2, 3, 4
 
 #: the material dispatchers of a scene (:mod:`shockmix.specialise`), for calls from Python
 MaterialKernels = namedtuple("MaterialKernels", "pressure sound_speed2 energy gruneisen temperature")
@@ -109,6 +124,13 @@ def classify(X, i, j, k, nm):
 @njit(**INLINE)
 def is_pure(ysum, ymax):
     return ymax >= (1.0 - Y_TRACE) * ysum
+
+
+@njit(**INLINE)
+def voided(X, i, j, k, nm, spall):
+    """True where cell (i, j, k) holds void volume (``spall``: see the module docstring)."""
+    void = int(spall[0])
+    return void >= 0 and X[i, j, k, nm + void] > 0.0
 
 
 @njit(**INLINE)
@@ -158,10 +180,11 @@ def safeguarded(p_newton, lo, hi):
 MARGIN_SHARE = 0.5
 
 
-def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
+def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
     """The kernels of multi-material cells bound to the material dispatchers ``P``, ``C2``,
-    ``EN``, ``G``, ``T`` and the closure rule's cell solver ``solve`` (see the module docstring
-    and :mod:`shockmix.specialise`, which calls this in the module it generates and caches)."""
+    ``EN``, ``G``, ``T``, the closure rule's cell solver ``solve`` and the tension step
+    ``void_step`` built on it (:func:`.tension.tension_kernels`; see the module docstring and
+    :mod:`shockmix.specialise`, which calls this in the module it generates and caches)."""
 
     @njit(**KERNEL)
     def _share_energy(prms, n, mat, Y, v0, e0, v, de, work):
@@ -213,17 +236,18 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
     # --------------------------------------------------------------------------- pure cells
     @chunked
     @njit(**KERNEL)
-    def pure_cells_state(prms, rho, e, X, nm, p, c, cf, q):
+    def pure_cells_state(prms, rho, e, X, nm, spall, p, c, cf, q):
         """EOS update of the pure cells of chunk ``q`` (:data:`CHUNK` cells of the padded arrays):
         p, c (and the frozen speed ``cf`` = c) from the dominant material's EOS, phi and q reset to
-        the mixture's state (traces keep theirs). Mixed cells are left to :func:`average_mixed_cells`.
-        Returns the number of inadmissible pure cells (rho <= 0, non-finite p, c^2 < 0)."""
+        the mixture's state (traces keep theirs). Mixed and voided cells are left to
+        :func:`average_mixed_cells`. Returns the number of inadmissible pure cells (rho <= 0,
+        non-finite p, c^2 < 0)."""
         n0, n1, n2 = rho.shape
         nb = 0
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
             ysum, m, ymax = classify(X, i, j, k, nm)
-            if not is_pure(ysum, ymax):
+            if not is_pure(ysum, ymax) or voided(X, i, j, k, nm, spall):
                 continue
             rr, ee = rho[i, j, k], e[i, j, k]
             if not rr > 0.0:
@@ -248,7 +272,7 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
 
     # --------------------------------------------------------------------------- mixed cells
     @njit(**KERNEL)
-    def _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, p, c, cf, s, mat, Y, v0, e0, v_out, e_out):
+    def _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out):
         """The averaging stage in mixed cell (i, j, k) (see :func:`average_mixed_cells`);
         statistics into the row ``s`` when ``interior``; returns 1 if the cell is inadmissible."""
         rr, ee = rho[i, j, k], e[i, j, k]
@@ -258,6 +282,7 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
             cf[i, j, k] = math.nan
             return 1
         nb = 0
+        held = 0.0  # 1 when the tension step asked for the second attempt (gas traces held out)
         # the solve runs once more, with the constituents below Y_FALLBACK as traces, when it
         # finds no admissible equilibrium
         for attempt in range(2):
@@ -302,7 +327,17 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
                 v0[a] *= scale
                 esum += Y[a] * e0[a]
             _share_energy(prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
-            p_eq, iters, status = solve(prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
+            # ---- tension: the void opens, is kept or closes around the solve (.tension)
+            void = int(spall[0])
+            phi_void, event = 0.0, VOID_NONE
+            if void >= 0:
+                p_eq, iters, status, v, phi_void, event = void_step(prms, n, mat, Y, v0, e0, v, ee, yact, X[i, j, k, nm + void], vsum, spall, attempt == 0, settings, v_out, e_out)
+                if event == VOID_RETRY:
+                    held = 1.0
+                    continue
+            else:
+                p_eq, iters, status = solve(prms, n, mat, Y, v0, e0, v, ee, settings, v_out, e_out)
+            # ----
             # raw residuals of the rule, then exact closure of volume and energy
             vs = 0.0
             es = 0.0
@@ -364,6 +399,8 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
                 y = X[i, j, k, m]
                 X[i, j, k, nm + m] = y * v_out[a]
                 X[i, j, k, 2 * nm + m] = y * e_out[a]
+            if void >= 0:
+                X[i, j, k, nm + void] = phi_void
             if interior:
                 # relative to |p|, with the floor 1e-6 max(rho_a c_a^2): the round-off of a phase
                 # pressure is ~eps rho_a c_a^2, so the floor sits 1e2 below the 1e-8 target
@@ -380,18 +417,30 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
                 s[STAT_ENERGY_RES] = max(s[STAT_ENERGY_RES], res_e)
                 s[STAT_VOLUME_RES] = max(s[STAT_VOLUME_RES], res_v)
                 s[STAT_ITERATIONS] += iters
+                if void >= 0:
+                    if event == VOID_OPENED:
+                        s[STAT_VOID_OPENED] += 1.0
+                    elif event == VOID_CLOSED:
+                        s[STAT_VOID_CLOSED] += 1.0
+                    if phi_void > 0.0:
+                        s[STAT_VOID_CELLS] += 1.0
+                        s[STAT_VOID_FRACTION] = max(s[STAT_VOID_FRACTION], rr * phi_void)
+                    s[STAT_GAS_HELD] += held
             break
         return nb
 
 
     @chunked
     @njit(**KERNEL)
-    def average_mixed_cells(prms, rho, e, X, nm, ghosts, settings, mask, p, c, cf, stats, q):
+    def average_mixed_cells(prms, rho, e, X, nm, ghosts, settings, spall, mask, p, c, cf, stats, q):
         """The averaging stage on chunk ``q`` (:data:`CHUNK` cells): pressure equilibrium of every
-        mixed cell by the closure rule's cell solver ``solve``; writes p (volume-weighted phase
-        pressure), c (Wood's mixture speed), cf (the largest phase speed, for the CFL), and the new
-        phi, q, in the cells where ``mask`` (padded, int8) is nonzero. ``stats[q, :]`` receives the
-        chunk's counts and worst residuals over its interior cells (``STAT_*``). Returns the number of inadmissible mixed cells (all cells)."""
+        mixed cell by the closure rule's cell solver ``solve`` (with the tension step where the
+        scene has a void slot: then also of the voided cells and of the pure cells whose pressure,
+        set by :func:`pure_cells_state`, is below their material's ``-spall``); writes p
+        (volume-weighted phase pressure), c (Wood's mixture speed), cf (the largest phase speed,
+        for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
+        ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells
+        (``STAT_*``). Returns the number of inadmissible mixed cells (all cells)."""
         n0, n1, n2 = rho.shape
         s = stats[q]
         s[:] = 0.0
@@ -407,20 +456,20 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
             if not mask[i, j, k]:
                 continue
             ysum, best, ymax = classify(X, i, j, k, nm)
-            if is_pure(ysum, ymax):
+            if is_pure(ysum, ymax) and not (voided(X, i, j, k, nm, spall) or (spall[0] >= 0.0 and p[i, j, k] < -spall[1 + best])):
                 continue
             interior = ghosts[0] <= i < n0 - ghosts[0] and ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]
-            nb += _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
+            nb += _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
         return nb
 
 
     @njit(**KERNEL)
-    def cell_temperature(prms, rho, e, X, i, j, k, nm):
+    def cell_temperature(prms, rho, e, X, i, j, k, nm, spall):
         """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
-        mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed cell, over the phases
-        whose temperature is defined (a material without cv gives nan; nan when none is)."""
+        mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed or voided cell, over
+        the phases whose temperature is defined (a material without cv gives nan; nan when none is)."""
         ysum, best, ymax = classify(X, i, j, k, nm)
-        if is_pure(ysum, ymax):
+        if is_pure(ysum, ymax) and not voided(X, i, j, k, nm, spall):
             return T(best, rho[i, j, k], e[i, j, k], prms)
         acc = 0.0
         yact = 0.0
@@ -436,24 +485,24 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
 
     @chunked
     @njit(**KERNEL)
-    def mixture_temperature(prms, rho, e, X, nm, out, q):
+    def mixture_temperature(prms, rho, e, X, nm, spall, out, q):
         """:func:`cell_temperature` of the cells of chunk ``q``; returns 0."""
         n0, n1, n2 = rho.shape
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
-            out[i, j, k] = cell_temperature(prms, rho, e, X, i, j, k, nm)
+            out[i, j, k] = cell_temperature(prms, rho, e, X, i, j, k, nm, spall)
         return 0
 
 
     @njit(**KERNEL)
-    def cells_temperature(prms, rho, e, X, cells, nm, out):
+    def cells_temperature(prms, rho, e, X, cells, nm, spall, out):
         """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
         for c in range(cells.shape[0]):
-            out[c] = cell_temperature(prms, rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm)
+            out[c] = cell_temperature(prms, rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm, spall)
 
 
     @njit(**KERNEL)
-    def phase_pressures(prms, rho, e, X, nm, out):
+    def phase_pressures(prms, rho, e, X, nm, spall, out):
         """Per cell and material, the phase pressure p_m(rho_m, e_m) (nan where the material is a
         trace or absent; the cell's p in pure cells for the dominant material): ``out[..., m]``."""
         n0, n1, n2 = rho.shape
@@ -463,7 +512,7 @@ def mixture_kernels(P, C2, EN, G, T, solve) -> dict:
                     ysum, best, ymax = classify(X, i, j, k, nm)
                     for m in range(nm):
                         out[i, j, k, m] = math.nan
-                    if is_pure(ysum, ymax):
+                    if is_pure(ysum, ymax) and not voided(X, i, j, k, nm, spall):
                         out[i, j, k, best] = P(best, rho[i, j, k], e[i, j, k], prms)
                         continue
                     for m in range(nm):
@@ -490,4 +539,9 @@ def reduce_stats(stats: np.ndarray) -> dict:
         "energy_residual": float(stats[:, STAT_ENERGY_RES].max(initial=0.0)),
         "volume_residual": float(stats[:, STAT_VOLUME_RES].max(initial=0.0)),
         "iterations": int(stats[:, STAT_ITERATIONS].sum()),
+        "void_opened": int(stats[:, STAT_VOID_OPENED].sum()),
+        "void_closed": int(stats[:, STAT_VOID_CLOSED].sum()),
+        "void_cells": int(stats[:, STAT_VOID_CELLS].sum()),
+        "void_fraction": float(stats[:, STAT_VOID_FRACTION].max(initial=0.0)),
+        "gas_held": int(stats[:, STAT_GAS_HELD].sum()),
     }

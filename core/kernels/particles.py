@@ -9,9 +9,10 @@ and ``en[p, a]`` the specific volume [m^3/kg] and internal energy [J/kg] of phas
 (0 parent, 1 product), ``alive[p]`` False once it has left the domain.
 
 Mixture slots follow :mod:`.mixture` (``X[..., m]`` = Y_m, ``X[..., M + m]`` = phi_m,
-``X[..., 2 M + m]`` = q_m, per unit cell mass); ``carrier[m]`` is 1 for the slots of
-carrier materials (transported by the mass fluxes), 0 for inclusion slots (summed from the
-particles). The cell density counts both; the carrier arrays of the transport (``rho_c``,
+``X[..., 2 M + m]`` = q_m, per unit cell mass); ``carrier[m]`` is :data:`CARRIER` for the
+slots of carrier materials (transported by the mass fluxes), :data:`VOID` for the void slot
+(transported like them, but taking no share of the work: :mod:`.tension`), 0 for inclusion
+slots (summed from the particles). The cell density counts both; the carrier arrays of the transport (``rho_c``,
 ``Ec``, ``Xc``: per unit carrier mass) leave the inclusions out.
 
 Threads and reproducibility: loops that touch one particle or one cell run over numba's
@@ -34,6 +35,8 @@ from .options import INLINE, KERNEL, NJIT, PARALLEL, chunked
 
 #: particles per task of the per-particle parallel loops
 PARTICLE_CHUNK = 256
+#: ``carrier`` codes of the mixture slots besides 0 (an inclusion slot)
+CARRIER, VOID = 1, 2
 
 
 @njit(**INLINE)
@@ -169,9 +172,10 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
             for m in range(nm):
                 if carrier[m]:
                     phi = X[i, j, k, nm + m]
+                    work = rr * phi * de if carrier[m] == CARRIER else 0.0  # the void takes none
                     Xc[i, j, k, m] = X[i, j, k, m] * scale
                     Xc[i, j, k, nm + m] = phi * scale
-                    Xc[i, j, k, 2 * nm + m] = (X[i, j, k, 2 * nm + m] + rr * phi * de) * scale
+                    Xc[i, j, k, 2 * nm + m] = (X[i, j, k, 2 * nm + m] + work) * scale
                 else:
                     Xc[i, j, k, m] = 0.0
                     Xc[i, j, k, nm + m] = 0.0

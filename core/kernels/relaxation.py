@@ -41,10 +41,11 @@ NEWTON_MAX = 12
 NEWTON_HALVINGS = 4
 
 
-def relaxation_kernels(P, C2, G):
-    """The pressure-relaxation solver bound to the material dispatchers (pressure, c^2,
-    Grueneisen): ``relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out) ->
-    (p, iterations, status)`` (see the module docstring), with its parts."""
+def phase_volume_kernel(P, C2):
+    """``phase_volume(prms, m, v0, e0, p) -> (v, iterations, ok)`` bound to the material
+    dispatchers (pressure, c^2): the volume of a phase of material ``m`` relaxed from
+    ``(v0, e0)`` to the pressure ``p`` with the work ``-p dv`` (``ok`` False where the
+    phase has no admissible state at ``p``, e.g. a gas at ``p <= 0``)."""
 
     @njit(**KERNEL)
     def _h(prms, m, v, v0, e0, p):
@@ -102,6 +103,14 @@ def relaxation_kernels(P, C2, G):
                 return v, its, True
         return v, its, False
 
+    return phase_volume
+
+
+def relaxation_kernels(P, C2, G):
+    """The pressure-relaxation solver bound to the material dispatchers (pressure, c^2,
+    Grueneisen): ``relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out) ->
+    (p, iterations, status)`` (see the module docstring), with its parts."""
+    phase_volume = phase_volume_kernel(P, C2)
 
     @njit(**KERNEL)
     def relax_newton(prms, n, mat, Y, v0, e0, v, tol, v_out, e_out):

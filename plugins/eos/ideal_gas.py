@@ -52,6 +52,7 @@ def state_kernel(rho, e, params, p_out, c_out):
 
 
 class IdealGasEOS(EquationOfState, kernels=globals()):
+    holds_tension = False  # p = (gamma - 1) rho e > 0
     def state_from_pT(self, p, T):
         """rho = p / ((gamma - 1) cv T), e = cv T."""
         gamma, cv = self.params

@@ -139,6 +139,7 @@ def state_kernel(rho, e, params, p_out, c_out):
 
 
 class JWLEOS(EquationOfState, kernels=globals()):
+    holds_tension = False  # p > 0 over the bounds (e > 0, V >= 0.2 > omega / R1)
     def state_from_pT(self, p, T):
         """(rho, e) at (p, T): V from p = p_c(V) + omega rho0 cv T / V (bisection on ln V
         in [0.05, 1e4]), e = e_c(V) + cv T; nan where unbracketed."""

@@ -1,7 +1,9 @@
-description: "The dupont-cylinder scene in 2D axisymmetric (r, z) geometry, 60 x 120 cells of 0.5 mm, 60 mm long, detonated at the end z = 0: the detonation runs along the TNT tube and drives an oblique converging shock into the copper core holding graphite inclusions (5 % by mass); 6.2 us (near the initiated end the copper goes into tension by 6.6 us, where the mixture model has no equilibrium: docs/dupont.md). Probes on the axis and at mid-radius 30 mm from the initiated end. See docs/dupont.md."
+description: "The dupont-cylinder scene in 2D axisymmetric (r, z) geometry, 60 x 120 cells of 0.5 mm, 60 mm long, detonated at the end z = 0: the detonation runs along the TNT tube and drives an oblique converging shock into the copper core holding graphite inclusions (5 % by mass); 6.2 us (it runs on past the axis reflection, where the copper spalls: --set run.t_end=1.2e-5 for 12 us, about 4 times as long; docs/dupont.md). Probes on the axis and at mid-radius 30 mm from the initiated end. See docs/dupont.md."
 grid: {geometry: axisymmetric, cells: [60, 120], lower: [0.0, 0.0], upper: [0.03, 0.06]}
 materials:
-  copper: {eos: mie_gruneisen, preset: copper}
+  # spall strength 1.35 GPa: polycrystalline copper in plate impact (Escobedo et al., J. Appl. Phys. 110, 033513, 2011);
+  # beyond it the copper fails and a void opens (docs/numerics.md, "Tension, spall and the void")
+  copper: {eos: mie_gruneisen, preset: copper, spall_strength: 1.35e9}
   graphite: {eos: graphite}
   diamond: {eos: diamond}
   # unreacted TNT: stiffened gas with gamma = Grueneisen + 1 = 3 and p_inf = rho0 c0^2 / gamma for

@@ -1,7 +1,9 @@
-description: "Explosive shock synthesis of diamond (the DuPont process, US 3,401,019, 1968; the flagship scene of Sandrakov, MCIT 2020): a copper cylinder (r < 10 mm) holding graphite inclusions (5 % by mass, 17.2 % by volume) inside a 10 mm TNT tube in air, detonated on its outer surface; the converging shock turns graphite into diamond beyond the Berman-Simon line plus a 24 GPa kinetic over-pressure (onset near 30 GPa, DeCarli & Jamieson 1961). 1D cylindrical (r), 600 cells of 50 um, 5 us. Probes on the axis and at mid-radius of the core; diamond yield per step in /diagnostics/constituent_mass. See docs/dupont.md for the parameters and their sources."
+description: "Explosive shock synthesis of diamond (the DuPont process, US 3,401,019, 1968; the flagship scene of Sandrakov, MCIT 2020): a copper cylinder (r < 10 mm) holding graphite inclusions (5 % by mass, 17.2 % by volume) inside a 10 mm TNT tube in air, detonated on its outer surface; the converging shock turns graphite into diamond beyond the Berman-Simon line plus a 24 GPa kinetic over-pressure (onset near 30 GPa, DeCarli & Jamieson 1961). 1D cylindrical (r), 600 cells of 50 um, 5 us (it runs on: --set run.t_end=1e-5; the copper spalls after the axis reflection). Probes on the axis and at mid-radius of the core; diamond yield per step in /diagnostics/constituent_mass. See docs/dupont.md for the parameters and their sources."
 grid: {geometry: cylindrical, cells: [600], lower: [0.0], upper: [0.03]}
 materials:
-  copper: {eos: mie_gruneisen, preset: copper}
+  # spall strength 1.35 GPa: polycrystalline copper in plate impact (Escobedo et al., J. Appl. Phys. 110, 033513, 2011);
+  # beyond it the copper fails and a void opens (docs/numerics.md, "Tension, spall and the void")
+  copper: {eos: mie_gruneisen, preset: copper, spall_strength: 1.35e9}
   graphite: {eos: graphite}
   diamond: {eos: diamond}
   # unreacted TNT: stiffened gas with gamma = Grueneisen + 1 = 3 and p_inf = rho0 c0^2 / gamma for

@@ -1,0 +1,127 @@
+"""Tension: spall opens a void constituent instead of stopping, the void closes again under
+compression, gas traces are held out of a tension equilibrium, mass and energy stay at
+round-off (figures printed with -s). The materials are those of tests/test_inclusions.py
+(same compiled kernels)."""
+
+import numpy as np
+import pytest
+
+import shockmix
+from shockmix import NumericalFailure, SceneError
+
+COPPER = {"eos": "mie_gruneisen", "preset": "copper"}
+#: Escobedo et al., J. Appl. Phys. 110, 033513 (2011): polycrystalline copper
+SPALL = 1.35e9
+DIAGRAM = {"type": "graphite_diamond", "from": "graphite", "to": "diamond", "overpressure": 1.2e10}
+
+
+def box(lo, hi):
+    return {"box": {"lower": lo, "upper": hi}}
+
+
+def separating(spall=True, U=300.0, gas_alpha=None):
+    """A closed box of copper whose halves move apart at U [m/s]: the centre goes into
+    tension at once (about -rho c U = -10 GPa, beyond graphite's spinodal) and spalls; the
+    halves rebound off the walls and close the gap. Graphite inclusions in the left half
+    only (so the right half spalls as pure copper); ``gas_alpha``: a trace of gas by volume
+    in the copper of the central 2 mm."""
+    copper = dict(COPPER, spall_strength=SPALL) if spall else COPPER
+    initial = [
+        {"material": "copper", "rho": 8930.0, "p": 1e5, "velocity": [-U]},
+        {"material": "copper", "rho": 8930.0, "p": 1e5, "velocity": [U], "region": box([0.005], [0.01])},
+    ]
+    if gas_alpha is not None:
+        laden = [{"material": "copper", "alpha": 1.0 - gas_alpha, "rho": 8930.0}, {"material": "gas", "alpha": gas_alpha, "rho": 1.0}]
+        initial += [
+            {"constituents": laden, "p": 1e5, "velocity": [-U], "region": box([0.004], [0.005])},
+            {"constituents": laden, "p": 1e5, "velocity": [U], "region": box([0.005], [0.006])},
+        ]
+    return {
+        "grid": {"cells": [100], "lower": [0.0], "upper": [0.01]},
+        "materials": {"copper": copper, **({"gas": {"eos": "ideal_gas", "gamma": 3.0}} if gas_alpha is not None else {}), "graphite": {"eos": "graphite"}, "diamond": {"eos": "diamond"}},
+        "initial": initial,
+        "inclusions": [{"material": "graphite", "volume_fraction": 0.17178, "per_cell": 2, "rho": 2266.0, "region": box([0.0], [0.005])}],
+        "phase_diagrams": [DIAGRAM],
+        "boundaries": {"x": ["reflective", "reflective"]},
+        "numerics": {"artificial_viscosity": {}},
+        "run": {"t_end": 4e-6, "cfl": 0.4},
+    }
+
+
+def drifts(d):
+    return float(np.max(np.abs(d["mass"] / d["initial"]["mass"] - 1.0))), float(np.max(np.abs(d["energy"] / d["initial"]["energy"] - 1.0)))
+
+
+def test_without_a_spall_strength_the_tension_stops_the_run():
+    with pytest.raises(NumericalFailure, match="no admissible equilibrium"):
+        shockmix.run(shockmix.load_scene(separating(spall=False)))
+
+
+def test_spall_opens_a_void_that_closes_again_and_conserves():
+    sim = shockmix.Simulation(shockmix.load_scene(separating()))
+    p_min, void_max = np.inf, 0.0
+    while sim.proceed:
+        sim.step()
+        p_min = min(p_min, float(sim.field("p").min()))
+        void_max = max(void_max, float(sim.field("alpha/void").max()))
+    result = sim.result()
+    d = result.diagnostics
+    mass, energy = drifts(d)
+    c, spall = d["closure"], result.summary["spall"]
+    print(
+        f"\nseparating halves, 300 m/s, {result.steps} steps: drift mass {mass:.1e}, energy {energy:.1e}; p >= {p_min / 1e9:.3f} GPa; "
+        f"void opened {spall['opened']}, closed {spall['closed']}, <= {spall['cells']} cells, fraction <= {spall['fraction']:.3f}"
+    )
+    assert result.time == 4e-6 and d["rejected"] == 0
+    assert mass <= 1e-13 and energy <= 1e-13
+    assert p_min >= -SPALL * (1.0 + 1e-9)  # the copper holds at most its spall strength
+    assert spall["opened"] == c["void_opened"].sum() > 0 and spall["closed"] > 0
+    assert void_max > 0.5  # the gap between the halves is void
+    assert result.fields["alpha/void"].max() < void_max  # the rebound closed it (partly)
+    assert set(result.diagnostics["closure"]["void_cells"]) != {0}
+    assert c["failed"].sum() == 0 and c["energy_residual"].max() <= 1e-12
+
+
+def test_gas_trace_is_held_out_of_tension():
+    """Copper holding 1e-4 of a gas by volume (mass fraction 1e-8) where it spalls: without the
+    hold the gas would take the tension (it cannot follow into it) and expand without bound.
+    0.8 us: before the compression off the walls reaches the gas (a compressed gas trace is
+    fast: its sound speed would set the step)."""
+    sim = shockmix.Simulation(shockmix.load_scene(separating(gas_alpha=1e-4), ["run.t_end=8e-7"]))
+    gas = sim.mixture.index["gas"]
+    alpha_max = 0.0
+    while sim.proceed:
+        sim.step()
+        alpha_max = max(alpha_max, float(sim.field("alpha/gas").max()))
+    result = sim.result()
+    mass, energy = drifts(result.diagnostics)
+    held = result.summary["spall"]["gas_held"]
+    print(f"\ngas trace in separating copper: held out of tension in {held} cell-steps, alpha_gas <= {alpha_max:.2e}, drift {mass:.1e}, {energy:.1e}")
+    assert gas == 1 and held > 0 and result.summary["spall"]["opened"] > 0
+    assert alpha_max < 2e-4
+    assert mass <= 1e-13 and energy <= 1e-13
+
+
+def test_void_is_a_reserved_name_and_spall_strength_is_positive():
+    scene = separating()
+    scene["materials"]["void"] = scene["materials"].pop("diamond")
+    scene["phase_diagrams"][0]["to"] = "void"
+    with pytest.raises(SceneError, match="void"):
+        shockmix.Simulation(shockmix.load_scene(scene))
+    with pytest.raises(SceneError, match="spall_strength"):
+        shockmix.load_scene(separating(), ["materials.copper.spall_strength=-1"])
+
+
+def test_closed_box_release_on_a_small_grid():
+    """The built-in ``copper-box-release`` (100 GPa core released in copper holding graphite)
+    on half its grid to 1.5 us: the release waves meet at the core's centre beyond the spall
+    strength, the composite's graphite converts, the box stays closed."""
+    scene = shockmix.load_scene("copper-box-release", ["grid.cells=[100]", "run.t_end=1.5e-6", "output.times=[]"])
+    result = shockmix.run(scene)
+    d = result.diagnostics
+    mass, energy = drifts(d)
+    spall = result.summary["spall"]
+    print(f"\ncopper-box-release, 100 cells, 1.5 us, {result.steps} steps: drift mass {mass:.1e}, energy {energy:.1e}; {spall}; yield {result.summary['yield']}")
+    assert mass <= 1e-13 and energy <= 1e-13
+    assert spall["opened"] > 0 and d["converted"].sum() > 0
+    assert d["closure"]["failed"].sum() == 0
