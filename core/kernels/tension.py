@@ -68,9 +68,18 @@ def tension_kernels(P, C2, solve):
     phase_volume = phase_volume_kernel(P, C2)
 
     @njit(**KERNEL)
+    def strength(n, mat, spall):
+        """The cell's spall strength [Pa]: the least of its active constituents' (inf: none)."""
+        sigma = math.inf
+        for a in range(n):
+            sigma = min(sigma, spall[1 + mat[a]])
+        return sigma
+
+    @njit(**KERNEL)
     def zero_pressure(prms, n, mat, Y, v0, e0, store, v_out, e_out):
-        """(sum_a Y_a v_a(0), ok): the volume of the active constituents each relaxed to p = 0
-        (energy unchanged); their states into v_out, e_out when ``store``."""
+        """(sum_a Y_a v_a(0), iterations, ok): the volume of the active constituents each
+        relaxed to p = 0 (energy unchanged; not ok where one has no such state, a gas); their
+        states into v_out, e_out when ``store``."""
         total = 0.0
         its = 0
         for a in range(n):
@@ -89,12 +98,10 @@ def tension_kernels(P, C2, solve):
         """True where a gas below Y_FALLBACK is active beside a spall strength and the others
         are in tension (an open void or a predictor pressure below 0)."""
         nm = (spall.size - 1) // 2
-        sigma = math.inf
         trace = False
         for a in range(n):
-            sigma = min(sigma, spall[1 + mat[a]])
             trace = trace or (spall[1 + nm + mat[a]] == 0.0 and Y[a] < Y_FALLBACK)
-        if not (trace and sigma < math.inf):
+        if not (trace and strength(n, mat, spall) < math.inf):
             return False
         if phi_void > 0.0:
             return True
@@ -121,9 +128,7 @@ def tension_kernels(P, C2, solve):
             p, its2, status = solve(prms, n, mat, Y, v0, e0, v_all, e, settings, v_out, e_out)
             return p, its + its2, status, v_all, 0.0, VOID_CLOSED
         p, its, status = solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out)
-        sigma = math.inf
-        for a in range(n):
-            sigma = min(sigma, spall[1 + mat[a]])
+        sigma = strength(n, mat, spall)
         if sigma < math.inf and (status != CONVERGED or not p >= -sigma):
             V0, its0, ok = zero_pressure(prms, n, mat, Y, v0, e0, False, v_out, e_out)
             its += its0
