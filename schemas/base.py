@@ -41,7 +41,7 @@ class EOSConfig(StrictModel):
     eos: str
     spall_strength: Optional[float] = Field(
         None, gt=0.0,
-        description="tension [Pa] at which the material fails (spall): a cell whose equilibrium pressure falls below "
+        description="tension at which the material fails (spall): a cell whose equilibrium pressure falls below "
         "-spall_strength opens a void, which carries no tension until it closes again under compression "
-        "(copper about 1.35e9, docs/numerics.md); absent: the material holds any tension its EOS admits",
+        "(copper about 1.35e9, docs/numerics.md); absent: the material holds any tension its EOS admits [Pa]",
     )

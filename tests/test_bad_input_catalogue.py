@@ -50,7 +50,7 @@ CASES = [
     ("top-key", ["numerix={order: 1}"], [], "numerix", ["unknown key 'numerix'", "did you mean 'numerics'?"]),
     ("grid-key", ["grid.cellz=[3]"], [], "grid.cellz", ["unknown key 'cellz' (value [3])", "did you mean 'cells'?"]),
     ("eos-parameter", ["materials.gas.gama=1.4"], [], "materials.gas.gama", ["unknown key 'gama' (value 1.4)", "did you mean 'gamma'?"]),
-    ("eos-foreign-parameter", ["materials.gas.p_inf=1.0"], [], "materials.gas.p_inf", ["unknown key 'p_inf' (value 1.0)", "known keys: eos, gamma"]),
+    ("eos-foreign-parameter", ["materials.gas.p_inf=1.0"], [], "materials.gas.p_inf", ["unknown key 'p_inf' (value 1.0)", "known keys: eos, spall_strength, gamma, cv"]),
     ("region-key", ["initial.1.region={bx: {lower: [0.5], upper: [1.0]}}"], [], "initial.1.region.bx", ["unknown key 'bx'", "did you mean 'box'?"]),
     ("closure-key", ["closure={rule: pressure_relaxation, tolerence: 1e-9}"], [], "closure.tolerence", ["(value 1e-09)", "did you mean 'tolerance'?"]),
     # wrong types
