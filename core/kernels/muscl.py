@@ -52,7 +52,7 @@ from numba import njit, prange
 
 from .options import INLINE, PARALLEL
 from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
-from .split_step import _face_area, _offset, hoop_viscosity, n_rows, pressure_force, row, transported, viscous_pressure
+from .split_step import _face_area, _offset, face_areas, hoop_viscosity, n_rows, pressure_force, row, transported, viscous_pressure
 
 @njit(**INLINE)
 def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
@@ -126,8 +126,7 @@ def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, a
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo = _face_area(area0, area1, area2, d, i)
-                a_hi = area0[i + 1] if d == 0 else a_lo
+                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
                 p_lo, w_lo, q_lo = _acoustic_face(p, rho, c, cs, W, d, i - di, j - dj, k - dk, i, j, k, di, dj, dk, limiter, av)
                 p_hi, w_hi, q_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, av)
                 p_lo += q_lo

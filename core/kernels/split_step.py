@@ -62,6 +62,14 @@ def _face_area(area0, area1, area2, d, i):
 
 
 @njit(**INLINE)
+def face_areas(area0, area1, area2, d, i):
+    """Areas ``(A_lo, A_hi)`` of the lower and upper faces along ``d`` of a cell in row ``i``
+    of axis 0 (equal along axes 1 and 2, whose areas depend on axis 0 only)."""
+    a_lo = _face_area(area0, area1, area2, d, i)
+    return a_lo, (area0[i + 1] if d == 0 else a_lo)
+
+
+@njit(**INLINE)
 def pressure_force(p_lo, p_hi, p_c, a_lo, a_hi):
     """R = [p_f A_f]_lo^hi - p_c (A_hi - A_lo): minus the net pressure force along one axis,
     hoop term included (Wbar = W - dt R / (rho V)).
@@ -128,8 +136,7 @@ def add_heat_flux(rho, W, e, c, volume, area0, area1, area2, ghosts, dt, h, Eb):
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo = _face_area(area0, area1, area2, d, i)
-                a_hi = area0[i + 1] if d == 0 else a_lo
+                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
                 h_lo = heat_flux(rho, c, e, W, d, i - di, j - dj, k - dk, i, j, k, h)
                 h_hi = heat_flux(rho, c, e, W, d, i, j, k, i + di, j + dj, k + dk, h)
                 dE += h_hi * a_hi - h_lo * a_lo
@@ -162,8 +169,7 @@ def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo = _face_area(area0, area1, area2, d, i)
-                a_hi = area0[i + 1] if d == 0 else a_lo
+                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
                 q_lo = viscous_pressure(rho, c, W, d, i - di, j - dj, k - dk, i, j, k, av)
                 q_hi = viscous_pressure(rho, c, W, d, i, j, k, i + di, j + dj, k + dk, av)
                 p_lo = 0.5 * (p[i - di, j - dj, k - dk] + p[i, j, k]) + q_lo
