@@ -4,22 +4,26 @@ step in ``/diagnostics/anomalies``, ``result.diagnostics`` and the summary, and 
 
 The provoking scene is the built-in water-air shock tube on 200 cells with a starved closure:
 ``pressure_relaxation`` with 6 iterations per cell leaves interface cells unconverged when
-the step is large (4 cell-steps in 5e-5 s at CFL 0.4), and converges at half the step."""
+the step is large (4 cell-steps in 5e-5 s at CFL 0.4), and converges at half the step.
+The inclusion anomalies (failed conversions, dropped FLIP increments) have their own
+provoking scenes below."""
 
 import json
 import math
+from typing import Literal
 
 import h5py
 import numpy as np
 import pytest
 from numba import njit
+from pydantic import ConfigDict, Field
 
 import shockmix
 from shockmix.anomalies import FAILURES, REPAIRS
 from shockmix.cli import main
 from shockmix.errors import NumericalFailure
 from shockmix.mixture import STAT_KEYS
-from shockmix.plugin import FAILED, KERNEL, closure_rule, hookimpl
+from shockmix.plugin import FAILED, KERNEL, ComponentSpec, StrictModel, closure_rule, hookimpl
 from shockmix.registry import Registry, make_plugin_manager
 
 STARVED = ["grid.cells=[200]", "closure.max_iterations=6", "run.t_end=5e-5"]
@@ -104,3 +108,88 @@ def test_failed_closures_are_counted_and_rejected(failing):
     assert warned.summary["anomalies"]["closure_failed"]["count"] == failed.sum()
     with pytest.raises(NumericalFailure, match=r"rejected 11 times: closure failed 1, first cell \(140,\) at \(0\.7025\) m"):
         shockmix.run(shockmix.load_scene("water-air-shock-tube", sets, registry=failing), registry=failing)
+
+
+# a third-party phase diagram that converts at once and has no product state (nan): every
+# particle it reaches is a failed conversion and stays unconverted
+@njit
+def convert_at_once(p, T, x, dt, params):
+    return 1.0
+
+
+@njit
+def no_product_state(rho_from, e_from, params_from, params_to):
+    return math.nan, math.nan
+
+
+class NoProductConfig(StrictModel):
+    model_config = ConfigDict(populate_by_name=True)
+
+    type: Literal["no_product_state"]
+    from_: str = Field(alias="from", description="parent material")
+    to: str = Field(description="product material")
+
+
+class NoProductDiagram:
+    params = np.zeros(1)
+    transform_step_point = staticmethod(convert_at_once)
+    transform_point = staticmethod(no_product_state)
+
+    def bind(self, eos_from, eos_to):
+        return self
+
+
+class NoProductPlugin:
+    SHOCKMIX_API = "1"
+
+    @hookimpl
+    def shockmix_phase_diagrams(self):
+        yield ComponentSpec("no_product_state", NoProductConfig, lambda config: NoProductDiagram(), "no admissible product state (a test diagram)")
+
+
+def shocked_inclusions(diagram):
+    """A copper plate with graphite inclusions, shocked by a 40 GPa gas slab (test_inclusions' driven box)."""
+    return {
+        "grid": {"cells": [60], "lower": [0.0], "upper": [0.012]},
+        "materials": {"copper": {"eos": "mie_gruneisen", "preset": "copper"}, "gas": {"eos": "ideal_gas", "gamma": 3.0}, "graphite": {"eos": "graphite"}, "diamond": {"eos": "diamond"}},
+        "initial": [{"material": "copper", "rho": 8930.0, "p": 1e5}, {"material": "gas", "rho": 1600.0, "p": 4e10, "region": {"box": {"lower": [0.0], "upper": [0.003]}}}],
+        "inclusions": [{"material": "graphite", "volume_fraction": 0.1, "per_cell": 2, "rho": 2266.0, "region": {"box": {"lower": [0.004], "upper": [0.012]}}}],
+        "phase_diagrams": [diagram],
+        "boundaries": {"x": ["reflective", "reflective"]},
+        "run": {"t_end": 1e-5, "max_steps": 4},
+    }
+
+
+def test_failed_conversions_are_counted_and_rejected():
+    registry = Registry.from_plugin_manager(make_plugin_manager(plugins=[NoProductPlugin()]))
+    scene = shocked_inclusions({"type": "no_product_state", "from": "graphite", "to": "diamond"})
+    warned = shockmix.run(shockmix.load_scene({**scene, "run": {**scene["run"], "on_anomaly": "warn"}}, registry=registry), registry=registry)
+    failed = warned.diagnostics["anomalies"]["failed_conversions"]
+    particles = 2 * 40  # every particle, every step
+    print(f"\nfailed conversions: {failed.tolist()} per step")
+    assert warned.steps == 4 and np.all(failed == particles)
+    assert warned.summary["anomalies"]["failed_conversions"]["count"] == 4 * particles
+    assert float(warned.diagnostics["converted"].sum()) == 0.0
+    with pytest.raises(NumericalFailure, match=f"rejected 11 times: failed conversions {particles}"):
+        shockmix.run(shockmix.load_scene(scene, registry=registry), registry=registry)
+
+
+def test_dropped_increments_are_counted_and_never_reject():
+    """Two populations of one gas, 100x apart in density at the same pressure, share the cells a
+    shock compresses: the cells' mean specific volume falls by more than the dense population's
+    own, whose FLIP increment is dropped (it keeps its state)."""
+    bubbles = {"material": "bubbles", "volume_fraction": 0.2, "per_cell": 2, "region": {"box": {"lower": [0.4], "upper": [1.0]}}}
+    scene = {
+        "grid": {"cells": [30], "lower": [0.0], "upper": [1.0]},
+        "materials": {"air": {"eos": "ideal_gas", "gamma": 1.4}, "bubbles": {"eos": "ideal_gas", "gamma": 1.4}},
+        "initial": [{"material": "air", "rho": 1.0, "p": 1e5}, {"material": "air", "rho": 10.0, "p": 1e7, "region": {"box": {"lower": [0.0], "upper": [0.3]}}}],
+        "inclusions": [{**bubbles, "rho": 0.1}, {**bubbles, "rho": 10.0}],
+        "boundaries": {"x": ["reflective", "reflective"]},
+        "run": {"t_end": 2e-4},
+    }
+    result = shockmix.run(shockmix.load_scene(scene))
+    dropped = result.diagnostics["anomalies"]["dropped_increments"]
+    print(f"\ndropped increments: {int(dropped.sum())} particle phases in {result.steps} steps")
+    assert dropped.sum() > 0 and result.summary["anomalies"]["dropped_increments"]["count"] == dropped.sum()
+    assert result.diagnostics["rejected"] == 0
+    assert max(c["residual"] for c in result.summary["conservation"].values()) <= 1e-12
