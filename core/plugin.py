@@ -46,7 +46,8 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
   :class:`StageContext` and returns a stage (hooks ``run(ctx)``, optional ``refresh(ctx)``
   and ``limit_signal_speed(ctx)``, attributes ``name``, ``summary``, optional ``before``).
 * **Scene** (hook ``shockmix_scenes``): :class:`SceneSpec(name, load, summary)` whose
-  ``load()`` returns the raw scene mapping.
+  ``load()`` returns the raw scene mapping (:func:`read_yaml` parses YAML text by the rules
+  of scene files).
 
 Scene pieces: :class:`Region` (``box``, ``sphere``, ``cylinder``, ``annulus``: a
 config field for the cells a component acts on; ``region.shape.contains(ctx.grid.mesh())``).
@@ -78,6 +79,7 @@ from .kernels.relaxation import relaxation_kernels
 from .kernels.roots import newton_step
 from .mixture import ClosureRule, closure_rule
 from .specs import ComponentSpec, SceneSpec
+from .scene import read_yaml
 from .stage_context import StageContext, StageState
 from shockmix.schemas import ClosureConfig, EOSConfig, SourceConfig, StrictModel
 from shockmix.schemas.regions import Region
@@ -134,6 +136,7 @@ __all__ = [
     "hookimpl",
     "make_eos",
     "newton_step",
+    "read_yaml",
     "relaxation_kernels",
     "safeguarded",
     "state_loop",

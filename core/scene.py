@@ -20,8 +20,9 @@ from .input_errors import validation_error
 from .registry import Registry, default_registry
 
 
-class SceneLoader(yaml.SafeLoader):
-    """YAML with YAML 1.2 floats: ``1e-9`` is a number (PyYAML's 1.1 rules want ``1.0e-9``)."""
+class SceneLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """YAML with YAML 1.2 floats: ``1e-9`` is a number (PyYAML's 1.1 rules want ``1.0e-9``);
+    libyaml's parser where PyYAML has it (ten times faster than the pure-Python one)."""
 
 
 SceneLoader.add_implicit_resolver(

@@ -29,7 +29,7 @@ WATER_TABLE = "{eos: coolprop, fluid: Water, table: {n_rho_vapour: 48, n_rho_den
 
 CASES = [
     # malformed files
-    ("yaml-syntax", "grid: {cells: [8], lower: [0.0]\nmaterials: {gas: {eos: ideal_gas}}\n", [], None, ["line 2, column 1: expected ',' or '}'", "scene.yaml"]),
+    ("yaml-syntax", "grid: {cells: [8], lower: [0.0]\nmaterials: {gas: {eos: ideal_gas}}\n", [], None, ["line 2, column 1: ", "expected ',' or '}'", "scene.yaml"]),
     ("yaml-not-a-mapping", "- 1\n- 2\n", [], None, ["does not hold a mapping", "list"]),
     ("json-syntax", '{"grid": {"cells": [8],}}', [], None, ["line 1, column 24", "scene.json"]),
     # misspelt names: the value given and the nearest known name

@@ -7,16 +7,14 @@ from __future__ import annotations
 
 from importlib import resources
 
-import yaml
-
-from shockmix.plugin import SceneSpec, hookimpl
+from shockmix.plugin import SceneSpec, hookimpl, read_yaml
 
 SHOCKMIX_API = "1"
 
 
 def _loader(name: str):
     def load() -> dict:
-        return yaml.safe_load(resources.files(__name__).joinpath(f"{name}.yaml").read_text())
+        return read_yaml(resources.files(__name__).joinpath(f"{name}.yaml").read_text())
 
     return load
 
@@ -26,4 +24,4 @@ def shockmix_scenes():
     for entry in sorted(resources.files(__name__).iterdir(), key=lambda p: p.name):
         if entry.name.endswith(".yaml"):
             name = entry.name[: -len(".yaml")]
-            yield SceneSpec(name, _loader(name), yaml.safe_load(entry.read_text()).get("description", ""))
+            yield SceneSpec(name, _loader(name), read_yaml(entry.read_text()).get("description", ""))
