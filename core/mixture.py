@@ -18,8 +18,9 @@ kernel generated for the scene) with the signature::
 for one mixed cell with ``n`` active constituents: ``mat[a]`` material index, ``Y[a]``
 mass fraction (normalised over the active constituents), ``v0[a]``, ``e0[a]`` the
 predictor specific volume and energy of each phase (``sum Y v0 = v``, ``sum Y e0 = e``),
-``v = 1/rho`` and ``e`` the cell's specific volume and internal energy, ``prms`` the tuple
-of the materials' parameter arrays (passed on to the dispatchers).
+``v = 1/rho`` and ``e`` the cell's specific volume and internal energy, ``prms`` the slots'
+EOS classes and parameter arrays (:func:`~shockmix.specialise.material_params`; passed on
+to the dispatchers as it is).
 It writes the equilibrium ``v_out[a]``, ``e_out[a]`` and returns the pressure, its
 iteration count and a status (``CONVERGED`` 0, ``UNCONVERGED`` 1: the best iterate or the
 rule's fallback, ``FAILED`` 2: the predictor is kept). ``settings`` is the rule's
@@ -55,7 +56,7 @@ from .kernels.transport_fractions import constituent_masses
 from .scene import build_eos
 from .specs import ComponentSpec
 from shockmix.schemas import ClosureConfig
-from .specialise import specialise
+from .specialise import material_params, specialise
 
 #: the closure rule of a multi-material scene without a ``closure`` key
 DEFAULT_RULE = "pressure_relaxation"
@@ -191,7 +192,7 @@ class Mixture:
         sigma = [math.inf if s is None else s for s in strengths] + [math.inf] * (self.void >= 0)
         tension = [float(eos.holds_tension) for eos in self.eos] + [0.0] * (self.void >= 0)
         self.spall = np.array([float(self.void)] + sigma + tension)
-        self.prms = K.material_params(self.eos)
+        self.prms = material_params(self.eos)
         config = getattr(scene, "closure", None)
         rule_name = config.rule if config is not None else DEFAULT_RULE
         if rule_name not in registry["closure"]:
@@ -204,8 +205,7 @@ class Mixture:
                 if getattr(scene.materials[name], "cv", 0.0) is None:
                     raise SceneError(f"closure rule {rule_name!r} needs the temperature of every material; give cv", f"materials.{name}.cv")
         self.compiled = specialise(
-            [type(eos) for eos in self.eos], [("", K.mixture_kernels, {"solve": self.rule.make_solve, "void_step": tension_kernels})],
-            f"EOS {[type(eos).__name__ for eos in self.eos]}, closure {rule_name}",
+            [type(eos) for eos in self.eos], [("", K.mixture_kernels, {"solve": self.rule.make_solve, "void_step": tension_kernels})], f"closure {rule_name}",
         )
         c = self.compiled
         #: the material dispatchers, callable from Python: ``kernels.pressure(m, rho, e, prms)``

@@ -10,8 +10,11 @@ of numba kernels defined inside them (numba calls a closure's functions statical
 :func:`specialise` writes a small module that
 
 * defines one *material dispatcher* per EOS operation, ``P(m, a, b, prms)`` = the pressure
-  kernel of material ``m`` (a switch over the scene's materials; ``prms`` the tuple of their
-  parameter arrays), likewise ``C2`` (c^2), ``EN`` (e from p), ``G`` (Grueneisen), ``T``;
+  kernel of material slot ``m``, likewise ``C2`` (c^2), ``EN`` (e from p), ``G``
+  (Grueneisen), ``T``: a switch over the scene's distinct EOS classes in a canonical order
+  (:func:`eos_kinds`), on ``prms = (kind, table)`` (:func:`material_params`): ``kind[m]``
+  the class of slot m, ``table[m]`` its parameter array. Scenes whose materials use the same
+  EOS classes, in whatever number and order, share one module;
 * calls the factories with them, and wraps every kernel they return in a module-level
   ``cache=True`` kernel; a *chunked* kernel (:func:`shockmix.kernels.options.chunked`)
   becomes a per-chunk kernel and a ``prange`` loop over the chunks that calls it (the
@@ -22,7 +25,7 @@ The module lives in ``cache_dir()/dispatch`` under a name that hashes its source
 the plugin set, the materials' order and the plugin functions name it) and the sources of
 modules outside shockmix's own trees; its compiled code is stamped with the hash of every
 shockmix and plugin source (:mod:`shockmix.jitcache`), so an edit anywhere recompiles and a
-second process compiles nothing. No material cap: the switch has one branch per material.
+second process compiles nothing. No material cap: the switch has one branch per EOS class.
 
 The same EOS point kernels and factories can serve a GPU backend: emitting this module with
 ``numba.cuda.jit(device=True)`` dispatchers and kernels (the factories' kernels are plain
@@ -41,6 +44,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 from typing import Callable, Sequence
+
+import numpy as np
 
 from .errors import PluginError
 from .jitcache import cache_dir, is_own, tree_hash
@@ -70,14 +75,34 @@ class SlotFactory:
     dst: int
 
 
-def _slot_arguments(sf: SlotFactory) -> str:
+def eos_kinds(eos_classes: Sequence[type]) -> tuple[list[type], list[int]]:
+    """(the distinct classes of ``eos_classes`` in a canonical order, the index among them of
+    each slot's class): the dispatchers switch over the former, ``prms`` holds the latter."""
+    classes = sorted(set(eos_classes), key=lambda cls: (cls.__module__, cls.__qualname__))
+    return classes, [classes.index(cls) for cls in eos_classes]
+
+
+def material_params(eos_list) -> tuple[np.ndarray, np.ndarray]:
+    """``prms = (kind, table)`` of the dispatchers for the EOS objects of a scene's slots:
+    ``kind[m]`` (int64) the class of slot m (:func:`eos_kinds`), ``table[m]`` (float64, C
+    order, rows zero-padded to the longest) its parameter array; one numba type whatever the
+    materials."""
+    _, kinds = eos_kinds([type(eos) for eos in eos_list])
+    params = [np.asarray(eos.params, dtype=np.float64).ravel() for eos in eos_list]
+    table = np.zeros((len(params), max(p.size for p in params)))
+    for m, p in enumerate(params):
+        table[m, : p.size] = p
+    return np.array(kinds, dtype=np.int64), table
+
+
+def _slot_arguments(sf: SlotFactory, kinds: list[int]) -> str:
     ops = {op.removesuffix("_point"): short for short, op in EOS_OPS.items()}
     args = []
     for name in inspect.signature(sf.factory).parameters:
         kernel, _, side = name.rpartition("_")
         if kernel not in ops or side not in ("from", "to"):
             raise PluginError(f"{sf.factory.__qualname__}: parameter {name!r} names no EOS kernel of a slot (<kernel>_from or <kernel>_to)")
-        args.append(f"_{ops[kernel]}{sf.src if side == 'from' else sf.dst}")
+        args.append(f"_{ops[kernel]}{kinds[sf.src if side == 'from' else sf.dst]}")
     return ", ".join(args)
 
 
@@ -132,17 +157,19 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
     def alias(module: str) -> str:
         return modules.setdefault(module, f"_m{len(modules)}")
 
+    classes, kinds = eos_kinds(eos_classes)
     body = []
     for short, op in EOS_OPS.items():
-        for m, cls in enumerate(eos_classes):
+        for k, cls in enumerate(classes):
             module, name = _reference(getattr(cls, op), f"{cls.__name__}.{op}")
-            body.append(f"_{short}{m} = {alias(module)}.{name}")
+            body.append(f"_{short}{k} = {alias(module)}.{name}")
     for short in EOS_OPS:
         body += ["", "", "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
-        for m in range(len(eos_classes) - 1):
-            body += [f"    if m == {m}:", f"        return _{short}{m}(a, b, prms[{m}])"]
-        last = len(eos_classes) - 1
-        body.append(f"    return _{short}{last}(a, b, prms[{last}])")
+        if len(classes) > 1:
+            body.append("    k = prms[0][m]")
+        for k in range(len(classes) - 1):
+            body += [f"    if k == {k}:", f"        return _{short}{k}(a, b, prms[1][m])"]
+        body.append(f"    return _{short}{len(classes) - 1}(a, b, prms[1][m])")
     body.append("")
     for f, (prefix, factory, bound) in enumerate(factories):
         names = {op: op for op in EOS_OPS}
@@ -150,7 +177,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
             target = f"_f{f}_{key}"
             if isinstance(fn, SlotFactory):  # built from two slots' EOS kernels
                 module, name = _reference_factory(fn.factory, f"{key} of {factory.__qualname__}")
-                body.append(f"{target} = {alias(module)}.{name}({_slot_arguments(fn)})")
+                body.append(f"{target} = {alias(module)}.{name}({_slot_arguments(fn, kinds)})")
             elif hasattr(fn, "py_func"):  # a numba function: bound as it is
                 module, name = _reference(fn, f"{key} of {factory.__qualname__}")
                 body.append(f"{target} = {alias(module)}.{name}")
@@ -183,7 +210,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
             else:
                 body += ["", "", "@njit(**NJIT)", f"def {wrapper}({', '.join(params)}):", f"    return {inner}({', '.join(params)})"]
     lines = [
-        f'"""Generated by shockmix.specialise: {label}. Do not edit."""',
+        f'"""Generated by shockmix.specialise: {label}; EOS {[cls.__name__ for cls in classes]}. Do not edit."""',
         "",
         "import numpy as np",
         "from numba import njit, prange",
@@ -206,7 +233,7 @@ def _reference_factory(fn: Callable, what: str) -> tuple[str, str]:
 def specialise(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable, dict]], label: str) -> ModuleType:
     """The module of the kernels of ``factories = [(prefix, factory, bound)]``: each
     ``factory`` (a module-level function) is called with the material dispatchers of
-    ``eos_classes`` (one per material, in slot order) for its parameters named like them
+    ``eos_classes`` (the EOS class of each material slot) for its parameters named like them
     and with ``bound[name]`` for the others (a numba function as it is, a plugin's factory
     called with the dispatchers in turn); every kernel of the dict it returns becomes a
     cached kernel ``<prefix><name>`` of the module. Generated once per installation and

@@ -17,8 +17,8 @@ All three are transported per unit mass by the donor-cell mass fluxes
 ``v_m = phi_m / Y_m``, and the phase energy ``e_m = q_m / Y_m``.
 
 Per-cell EOS calls go through *material dispatchers* ``P(m, rho, e, prms)`` (pressure of
-material slot ``m``), ``C2``, ``EN``, ``G``, ``T``, with ``prms`` the tuple of the materials'
-parameter arrays. The kernels that call them are built by the factory
+material slot ``m``), ``C2``, ``EN``, ``G``, ``T``, with ``prms = (kind, table)`` the slots'
+EOS classes and parameter arrays (:func:`shockmix.specialise.material_params`). The kernels that call them are built by the factory
 :func:`mixture_kernels` from the dispatchers and the closure rule's cell solver (numba then
 calls them statically); :mod:`shockmix.specialise` calls it in a module generated for the
 scene's plugins and caches the result on disk. Their cell loops run over chunks of
@@ -92,12 +92,6 @@ MaterialKernels = namedtuple("MaterialKernels", "pressure sound_speed2 energy gr
 #: cells per chunk of the parallel loops (fixed, so results and statistics do not depend on
 #: the thread count)
 CHUNK = 64
-
-
-def material_params(eos_list) -> tuple:
-    """The tuple of the materials' float64 parameter arrays (fresh, writeable, C order: one
-    numba type), in slot order."""
-    return tuple(np.array(eos.params, dtype=np.float64, order="C") for eos in eos_list)
 
 
 def n_chunks(shape) -> int:

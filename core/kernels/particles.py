@@ -491,8 +491,8 @@ def phase_kernels(P, T, step, transform) -> dict:
         """Phase transition of the particles of chunk ``q`` (:data:`PARTICLE_CHUNK` particles)
         whose parent slot is ``src`` and product slot ``dst``: the phase diagram's
         ``step(p, T, x, dt, params) -> x_new`` at the parent phase's (p, T) advances the product
-        fraction; the converted mass takes the state ``transform(rho_from, e_from, prms[src],
-        prms[dst]) -> (rho_to, e_to)`` and mixes, mass-weighted, into the particle's product
+        fraction; the converted mass takes the state ``transform(rho_from, e_from,
+        params_from, params_to) -> (rho_to, e_to)`` (the slots' rows of ``prms[1]``) and mixes, mass-weighted, into the particle's product
         phase. The cell's energy is untouched: the averaging stage that follows re-equilibrates
         the cell (the surroundings do the p dV work of the volume change). Writes
         the chunk's converted mass [kg] to ``converted[q]``, sets ``touched`` (padded, int8) to 1
@@ -511,7 +511,7 @@ def phase_kernels(P, T, step, transform) -> dict:
             x_new = step(P(src, rho_from, e_from, prms), T(src, rho_from, e_from, prms), x, dt, params)
             if not x_new > x:
                 continue
-            rho_to, e_to = transform(rho_from, e_from, prms[src], prms[dst])
+            rho_to, e_to = transform(rho_from, e_from, prms[1][src], prms[1][dst])
             if not (rho_to > 0.0 and math.isfinite(e_to)):
                 failed += 1
                 continue
