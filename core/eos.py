@@ -10,6 +10,9 @@ temperature ``T`` [K]), each taking a float64 parameter array ``params`` last:
 * ``energy_point(rho, p, params) -> e`` (the inverse used for initial states;
   analytic wherever the form allows)
 * ``gruneisen_point(rho, e, params) -> Gamma = (1/rho) dp/de|_rho`` [-]
+* optionally ``state_point(rho, e, params) -> (p, c^2, Gamma)``: the three at once, equal
+  bit for bit to the kernels above, for an EOS whose terms cost most where they are shared
+  (the mixture kernels call it once per phase state; without it the engine calls the three)
 
 and one cached whole-array kernel for the hot loop,
 ``state_kernel(rho, e, params, p_out, c_out) -> n_bad`` on flat arrays, writing
@@ -40,6 +43,8 @@ from .specialise import specialise
 
 #: the kernels an EOS class binds (``class MyEOS(EquationOfState, kernels=globals())``)
 KERNELS = ("pressure_point", "sound_speed2_point", "temperature_point", "energy_point", "gruneisen_point", "state_kernel")
+#: kernels a class may bind besides (None where it does not)
+OPTIONAL_KERNELS = ("state_point",)
 
 
 @njit(**INLINE)
@@ -103,6 +108,7 @@ class EquationOfState:
     energy_point: ClassVar[Callable]
     gruneisen_point: ClassVar[Callable]
     state_kernel: ClassVar[Callable]
+    state_point: ClassVar[Callable | None] = None
     #: False where every admissible state has p > 0 (ideal gas, detonation products)
     holds_tension: ClassVar[bool] = True
 
@@ -112,6 +118,9 @@ class EquationOfState:
         if kernels is not None:
             for name in KERNELS:
                 setattr(cls, name, kernels[name])
+            for name in OPTIONAL_KERNELS:
+                if name in kernels:
+                    setattr(cls, name, kernels[name])
 
     def __init__(self, config: Any, params: np.ndarray, bounds: Bounds = Bounds()):
         self.config = config

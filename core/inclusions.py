@@ -114,6 +114,10 @@ class Inclusions:
         self.carrier = np.array([K.CARRIER if name in carriers else 0 for name in mixture.names], dtype=np.int64)
         if mixture.void >= 0:
             self.carrier[mixture.void] = K.VOID
+        #: components of X the fractions stage transports: the carrier's (the inclusion slots are
+        #: 0 in the carrier fields and summed from the particles after the transport)
+        nm = mixture.nm
+        self.transported = np.array([self.carrier[c % nm] != 0 for c in range(3 * nm)], dtype=np.int8)
         self.diagrams = self._bind_diagrams(sim, mixture, carriers)
         #: ``d<q>_phase_step``: the phase-transition kernel of diagram q (:mod:`shockmix.specialise`)
         self.compiled = specialise(
@@ -297,7 +301,7 @@ class Inclusions:
         K.share_work(
             s.rho, sim.Wb, sim.Eb, s.e, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.alive,
             lower, inv_dx, ghosts, sim.boundary_kinds, grid.volume, self.acc, self.rho_c, self.Ec, self.Xc,
-            self.slab_start, self.order, self.slab_edge, self.scratch,
+            self.slab_start, self.order, self.slab_edge,
         )
         kinds = sim.boundary_kinds
         fill_ghosts(self.rho_c, ghosts, kinds, -1)
@@ -324,7 +328,7 @@ class Inclusions:
         self.touched[...] = 0
         for q, (diagram, src, dst) in enumerate(self.diagrams):
             f = getattr(self.compiled, f"d{q}_phase_step")(
-                self.converted_chunks.size, mixture.prms, diagram.params, src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
+                self.converted_chunks.size, mixture.prms, diagram.params, float(getattr(diagram, "onset_pressure", -np.inf)), src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
                 lower, inv_dx, ghosts, sim.boundary_kinds, self.converted_chunks, self.touched,
             )
             converted, failed = converted + float(self.converted_chunks.sum()), failed + int(f)

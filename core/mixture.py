@@ -9,7 +9,9 @@ whose ``config_model`` subclasses :class:`shockmix.schemas.ClosureConfig` (tag f
 The rule's ``make_solve(P, C2, EN, G, T)`` is a module-level Python function that receives
 the material dispatchers (:mod:`shockmix.specialise`): ``P(m, rho, e, prms)`` pressure of
 material slot ``m``, ``C2`` (c^2), ``EN(m, rho, p, prms)`` (energy from pressure), ``G``
-(Grueneisen), ``T`` (temperature), and returns the cell solver, a numba function (defined
+(Grueneisen), ``T`` (temperature) and, to a ``make_solve`` that names a parameter ``S``
+(parameters are bound by name), ``S(m, rho, e, prms) -> (p, c^2, Gamma)`` at once (the EOS's
+``state_point`` where it has one: one call instead of three), and returns the cell solver, a numba function (defined
 inside ``make_solve``, ``@njit`` without ``cache``: it is compiled and cached as part of the
 kernel generated for the scene) with the signature::
 
@@ -115,9 +117,11 @@ class ClosureStats:
     void_fraction: float = 0.0
     #: cells in tension whose gas traces were kept out of the equilibrium
     gas_held: int = 0
+    #: mixed cells unchanged since the previous step's equilibrium (kept, not solved again)
+    unchanged: int = 0
 
     def add(self, d: dict) -> None:
-        for key in ("unconverged", "failed", "iterations", "fallback", "restarted", "volume_repaired", "void_opened", "void_closed", "gas_held"):
+        for key in ("unconverged", "failed", "iterations", "fallback", "restarted", "volume_repaired", "void_opened", "void_closed", "gas_held", "unchanged"):
             setattr(self, key, getattr(self, key) + d[key])
         for key in ("mixed_cells", "mismatch", "energy_residual", "volume_residual", "void_cells", "void_fraction"):
             setattr(self, key, max(getattr(self, key), d[key]))
@@ -213,6 +217,8 @@ class Mixture:
         self.nchunks = K.n_chunks(sim.grid.shape)
         self.everywhere = np.ones(sim.grid.shape, dtype=np.int8, order="F")
         self.stats_rows = np.zeros((self.nchunks, K.N_STATS))
+        #: the components of X the fractions stage transports (int8, 1: all)
+        self.transported = np.ones(3 * self.nm, dtype=np.int8)
         self.step_stats = ClosureStats()
         self._masses = np.zeros(self.nm)
         #: slots whose EOS counts anomalies of the states it is given: their phase states are
@@ -241,14 +247,17 @@ class Mixture:
         """p, c, cf of the pure cells of state ``s`` (e must be current); inadmissible count."""
         return int(self.compiled.pure_cells_state(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, self.spall, s.p, s.c, s.cf))
 
-    def average(self, sim, s, mask: np.ndarray | None = None) -> int:
+    def average(self, sim, s, mask: np.ndarray | None = None, previous=None) -> int:
         """The averaging stage on state ``s`` (on the cells where ``mask`` is nonzero: then the
-        ghosts are filled from the interior afterwards; all cells without); accumulates the
-        statistics; returns the inadmissible count."""
+        ghosts are filled from the interior afterwards; all cells without); with ``previous``
+        (the accepted state, in equilibrium), the mixed cells whose state equals its bit for bit
+        keep its equilibrium unsolved. Accumulates the statistics; returns the inadmissible count."""
         every = mask is None
         mask = self.everywhere if every else mask
+        o = s if previous is None else previous
         n_bad = self.compiled.average_mixed_cells(
-            self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, sim.grid.ghosts, self.settings, self.spall, mask, s.p, s.c, s.cf, self.stats_rows,
+            self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, sim.grid.ghosts, self.settings, self.spall, mask,
+            previous is not None, o.rho, o.e, o.X, o.p, o.c, o.cf, s.p, s.c, s.cf, self.stats_rows,
         )
         if not every:
             self.fill_ghosts(sim, s.X)

@@ -31,7 +31,8 @@ Contracts, by kind of component (``ComponentSpec(name, config_model, build, summ
 * **Closure rule** (hook ``shockmix_closures``): ``config_model`` subclasses
   :class:`ClosureConfig` with the tag ``rule: Literal["<name>"]``; ``build(config)``
   returns a :class:`ClosureRule` whose ``make_solve(P, C2, EN, G, T)`` (a module-level
-  function) receives the material dispatchers and returns the cell solver, a numba
+  function; it may name ``S`` too, the fused (p, c^2, Gamma) dispatcher) receives the
+  material dispatchers and returns the cell solver, a numba
   function defined inside it with ``@njit(**KERNEL)`` (the signature is documented in
   :mod:`shockmix.mixture`), returning one of :data:`CONVERGED`, :data:`UNCONVERGED`,
   :data:`FAILED`; :func:`bisection_point` and :func:`safeguarded` are the core's bracket
@@ -94,6 +95,9 @@ class PhaseDiagram(Protocol):
 
     #: float64 parameters of ``transform_step_point``
     params: np.ndarray
+    #: optional: the pressure [Pa] at or below which ``transform_step_point`` converts nothing at
+    #: any temperature (the kernels then skip the parent's temperature there); -inf without
+    onset_pressure: float
 
     def bind(self, eos_from: EquationOfState, eos_to: EquationOfState) -> "PhaseDiagram":
         """A copy bound to the scene's EOS objects of the parent and product materials

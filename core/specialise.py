@@ -11,7 +11,8 @@ of numba kernels defined inside them (numba calls a closure's functions statical
 
 * defines one *material dispatcher* per EOS operation, ``P(m, a, b, prms)`` = the pressure
   kernel of material ``m`` (a switch over the scene's materials; ``prms`` the tuple of their
-  parameter arrays), likewise ``C2`` (c^2), ``EN`` (e from p), ``G`` (Grueneisen), ``T``;
+  parameter arrays), likewise ``C2`` (c^2), ``EN`` (e from p), ``G`` (Grueneisen), ``T``, and
+  ``S`` = (p, c^2, Gamma) at once (one call where three would pass ``prms`` three times);
 * calls the factories with them, and wraps every kernel they return in a module-level
   ``cache=True`` kernel; a *chunked* kernel (:func:`shockmix.kernels.options.chunked`)
   becomes a per-chunk kernel and a ``prange`` loop over the chunks that calls it (the
@@ -53,6 +54,10 @@ EOS_OPS = {
     "G": "gruneisen_point",
     "T": "temperature_point",
 }
+
+#: the dispatchers: one per EOS operation, and ``S(m, rho, e, prms) -> (p, c^2, Gamma)``, the
+#: material's ``state_point`` where its class binds one, else its three kernels in turn
+DISPATCHERS = tuple(EOS_OPS) + ("S",)
 
 _LOADED: dict[str, ModuleType] = {}
 
@@ -137,15 +142,23 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         for m, cls in enumerate(eos_classes):
             module, name = _reference(getattr(cls, op), f"{cls.__name__}.{op}")
             body.append(f"_{short}{m} = {alias(module)}.{name}")
-    for short in EOS_OPS:
-        body += ["", "", "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
+    for m, cls in enumerate(eos_classes):
+        if cls.state_point is not None:
+            module, name = _reference(cls.state_point, f"{cls.__name__}.state_point")
+            body.append(f"_S{m} = {alias(module)}.{name}")
+        else:
+            body += ["", "", "@njit(**NJIT)", f"def _S{m}(a, b, prm):", f"    return _P{m}(a, b, prm), _C2{m}(a, b, prm), _G{m}(a, b, prm)"]
+    for short in DISPATCHERS:
+        # S, the mixture kernels' dispatcher, is inlined where it is called: a call that
+        # passes the tuple prms costs as much as a cheap EOS
+        body += ["", "", "@njit(**INLINE)" if short == "S" else "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
         for m in range(len(eos_classes) - 1):
             body += [f"    if m == {m}:", f"        return _{short}{m}(a, b, prms[{m}])"]
         last = len(eos_classes) - 1
         body.append(f"    return _{short}{last}(a, b, prms[{last}])")
     body.append("")
     for f, (prefix, factory, bound) in enumerate(factories):
-        names = {op: op for op in EOS_OPS}
+        names = {op: op for op in DISPATCHERS}
         for key, fn in bound.items():
             target = f"_f{f}_{key}"
             if isinstance(fn, SlotFactory):  # built from two slots' EOS kernels
@@ -188,7 +201,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         "import numpy as np",
         "from numba import njit, prange",
         "",
-        "from shockmix.kernels.options import NJIT, PARALLEL",
+        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL",
     ]
     lines += [f"import {module} as {a}" for module, a in modules.items()]
     return "\n".join(lines + [""] + body) + "\n", set(modules)

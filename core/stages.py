@@ -138,7 +138,8 @@ class FractionsStage:
         new, grid = sim.candidate, sim.grid
         limiter = -1 if sim.limiter is None else sim.limiter
         rho, _, X = transported_fields(sim)
-        transport_fractions(rho, X, sim.dM, grid.volume, grid.ghosts, limiter, new.X)
+        transported = sim.mixture.transported if sim.inclusions is None else sim.inclusions.transported
+        transport_fractions(rho, X, sim.dM, grid.volume, grid.ghosts, limiter, transported, new.X)
         sim.mixture.fill_ghosts(sim, new.X)
 
 
@@ -163,7 +164,7 @@ class AveragingStage:
     def run(self, sim, dt):
         if sim.inclusions is not None:
             sim.inclusions.hold(sim.candidate)
-        n_bad = sim.mixture.average(sim, sim.candidate)
+        n_bad = sim.mixture.average(sim, sim.candidate, previous=sim.state)
         if n_bad:
             raise StepRejected(f"{n_bad} mixed cell(s) have no admissible equilibrium state, first {inadmissible_cell(sim, sim.candidate)}")
         if sim.inclusions is not None:

@@ -103,3 +103,16 @@ def test_pressure_temperature_inverse(name):
     rho, e = states(rho_range, e_range)
     rho2, e2 = eos.state_from_pT(eos.pressure(rho, e), eos.temperature(rho, e))
     assert np.max(np.abs(rho2 / rho - 1)) <= 1e-10 and np.max(np.abs(e2 / e - 1)) <= 1e-10
+
+
+@pytest.mark.parametrize("name", sorted(n for n in CONFIGS if type(shockmix.make_eos(CONFIGS[n][0])).state_point is not None))
+def test_fused_state_equals_the_three_kernels(name):
+    """An EOS's optional ``state_point`` (p, c^2, Gamma at once, which the mixture kernels call)
+    is bit for bit its pressure, c^2 and Grueneisen kernels."""
+    config, rho_range, e_range = CONFIGS[name]
+    eos = shockmix.make_eos(config)
+    cls = type(eos)
+    rho, e = states(rho_range, e_range)
+    fused = np.array([cls.state_point(r, x, eos.params) for r, x in zip(rho, e)])
+    separate = np.column_stack([eos._map(kernel, rho, e) for kernel in (cls.pressure_point, cls.sound_speed2_point, cls.gruneisen_point)])
+    assert np.array_equal(fused, separate)

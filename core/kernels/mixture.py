@@ -79,7 +79,10 @@ Y_SMALL = 1e-6
 #: tension (:mod:`.tension`): cells where a void opened, closed; cells holding one; the largest void
 #: fraction; cells in tension whose gas traces (below Y_FALLBACK) were kept out of the equilibrium
 STAT_VOID_OPENED, STAT_VOID_CLOSED, STAT_VOID_CELLS, STAT_VOID_FRACTION, STAT_GAS_HELD = range(11, 16)
-N_STATS = 16
+#: mixed cells whose state (rho, e, X) is bit for bit the previous step's equilibrium: not solved
+#: again, they keep its p, c, cf (counted among the mixed cells, with no iterations)
+STAT_UNCHANGED = 16
+N_STATS = 17
 
 #: status codes returned by a closure rule's cell solver
 CONVERGED, UNCONVERGED, FAILED = 0, 1, 2
@@ -159,6 +162,17 @@ def _set_pure(X, i, j, k, nm, m, v, e):
         X[i, j, k, 2 * nm + m] = y * e
 
 
+@njit(**INLINE)
+def _unchanged(rho, e, X, rho0, e0, X0, i, j, k):
+    """True where cell (i, j, k) has the same rho, e and mixture fields in both states, bit for bit."""
+    if not (rho[i, j, k] == rho0[i, j, k] and e[i, j, k] == e0[i, j, k]):
+        return False
+    for m in range(X.shape[3]):
+        if X[i, j, k, m] != X0[i, j, k, m]:
+            return False
+    return True
+
+
 # --------------------------------------------------------------------------- solver helpers
 @njit(**NJIT)
 def bisection_point(lo, hi):
@@ -187,9 +201,9 @@ def safeguarded(p_newton, lo, hi):
 MARGIN_SHARE = 0.5
 
 
-def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
+def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     """The kernels of multi-material cells bound to the material dispatchers ``P``, ``C2``,
-    ``EN``, ``G``, ``T``, the closure rule's cell solver ``solve`` and the tension step
+    ``EN``, ``G``, ``T``, ``S`` (p, c^2, Gamma at once), the closure rule's cell solver ``solve`` and the tension step
     ``void_step`` built on it (:func:`.tension.tension_kernels`; see the module docstring and
     :mod:`shockmix.specialise`, which calls this in the module it generates and caches)."""
 
@@ -210,9 +224,7 @@ def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
             return
         total = 0.0
         for a in range(n):
-            r = 1.0 / v0[a]
-            c2 = C2(mat[a], r, e0[a], prms)
-            g = G(mat[a], r, e0[a], prms)
+            _, c2, g = S(mat[a], 1.0 / v0[a], e0[a], prms)
             cap = MARGIN_SHARE * Y[a] * c2 / (g * (g + 1.0)) if (c2 > 0.0 and g > 0.0) else 0.0
             if not math.isfinite(cap):
                 cap = 0.0
@@ -236,8 +248,8 @@ def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
     @njit(**KERNEL)
     def _admissible(prms, m, v, e):
         """Finite pressure and c^2 > 0 of material ``m`` at (1/v, e)."""
-        r = 1.0 / v
-        return math.isfinite(P(m, r, e, prms)) and C2(m, r, e, prms) > 0.0
+        pa, c2, _ = S(m, 1.0 / v, e, prms)
+        return math.isfinite(pa) and c2 > 0.0
 
 
     # --------------------------------------------------------------------------- pure cells
@@ -381,8 +393,7 @@ def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
                 v_out[a] *= sv
                 e_out[a] += shift
                 ra = 1.0 / v_out[a]
-                pa = P(mat[a], ra, e_out[a], prms)
-                c2 = C2(mat[a], ra, e_out[a], prms)
+                pa, c2, _ = S(mat[a], ra, e_out[a], prms)
                 alpha = Y[a] * v_out[a] / v
                 psum += alpha * pa
                 pmax = max(pmax, pa)
@@ -446,14 +457,16 @@ def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
 
     @chunked
     @njit(**KERNEL)
-    def average_mixed_cells(prms, rho, e, X, nm, ghosts, settings, spall, mask, p, c, cf, stats, q):
+    def average_mixed_cells(prms, rho, e, X, nm, ghosts, settings, spall, mask, skip, prev_rho, prev_e, prev_X, prev_p, prev_c, prev_cf, p, c, cf, stats, q):
         """The averaging stage on chunk ``q`` (:data:`CHUNK` cells): pressure equilibrium of every
         mixed cell by the closure rule's cell solver ``solve`` (with the tension step where the
         scene has a void slot: then also of the voided cells and of the pure cells whose pressure,
         set by :func:`pure_cells_state`, is below their material's ``-spall``); writes p
         (volume-weighted phase pressure), c (Wood's mixture speed), cf (the largest phase speed,
         for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
-        ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells
+        With ``skip``, a mixed cell whose rho, e and X equal ``prev_rho``, ``prev_e``, ``prev_X``
+        (the previous step's equilibrium) bit for bit takes that equilibrium's ``prev_p``,
+        ``prev_c``, ``prev_cf`` unsolved (``STAT_UNCHANGED``). ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells
         (``STAT_*``). Returns the number of inadmissible mixed cells (all cells)."""
         n0, n1, n2 = rho.shape
         s = stats[q]
@@ -474,6 +487,14 @@ def mixture_kernels(P, C2, EN, G, T, solve, void_step) -> dict:
             if is_pure(ysum, ymax) and not (voided(X, i, j, k, nm, spall) or (spall[0] >= 0.0 and p[i, j, k] < -spall[1 + best])):
                 continue
             interior = ghosts[0] <= i < n0 - ghosts[0] and ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]
+            if skip and _unchanged(rho, e, X, prev_rho, prev_e, prev_X, i, j, k):
+                p[i, j, k] = prev_p[i, j, k]
+                c[i, j, k] = prev_c[i, j, k]
+                cf[i, j, k] = prev_cf[i, j, k]
+                if interior:
+                    s[STAT_MIXED] += 1.0
+                    s[STAT_UNCHANGED] += 1.0
+                continue
             before = s[STAT_UNCONVERGED] + s[STAT_FAILED]
             nb += _average_cell(prms, rho, e, X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
             if s[STAT_FIRST_FAILURE] < 0.0 and s[STAT_UNCONVERGED] + s[STAT_FAILED] > before:
@@ -568,4 +589,5 @@ def reduce_stats(stats: np.ndarray) -> dict:
         "void_cells": int(stats[:, STAT_VOID_CELLS].sum()),
         "void_fraction": float(stats[:, STAT_VOID_FRACTION].max(initial=0.0)),
         "gas_held": int(stats[:, STAT_GAS_HELD].sum()),
+        "unchanged": int(stats[:, STAT_UNCHANGED].sum()),
     }

@@ -6,7 +6,16 @@ relocates the cache); ``PARALLEL`` kernels split their outer loop over numba's t
 which the step's admissibility checks catch, instead of raising inside a kernel.
 """
 
+import os
+
 from numba import njit
+
+#: a thread of numba's OpenMP pool that finishes its share of a parallel loop spins this many
+#: times before it sleeps (libgomp's default, 300000, is about a millisecond): on a machine whose
+#: cores are shared, the spinning thread takes the core from the one still working, which made
+#: two threads 3.7 times slower than one (docs/benchmarks/heterogeneous.md). Read by libgomp when
+#: numba starts its pool, after this import; a value in the environment is kept.
+os.environ.setdefault("GOMP_SPINCOUNT", "10000")
 
 NJIT = dict(cache=True, nogil=True, error_model="numpy")
 PARALLEL = dict(NJIT, parallel=True)

@@ -69,6 +69,11 @@ def cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, fold, idx, wts):
     with ``fold`` the shares of ghost cells go to the interior cells that own them (for
     deposits), without it the raw ghost indices are kept (for interpolating a field whose
     ghosts hold the boundary values). Returns the number of cells."""
+    b0, w0 = _cic_axis(pos, p, lower, inv_dx, ghosts, 0)
+    b1, w1 = _cic_axis(pos, p, lower, inv_dx, ghosts, 1)
+    b2, w2 = _cic_axis(pos, p, lower, inv_dx, ghosts, 2)
+    base = (b0, b1, b2)
+    frac = (w0, w1, w2)
     n = 0
     for corner in range(8):
         weight = 1.0
@@ -80,16 +85,24 @@ def cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, fold, idx, wts):
                     skip = True
                 idx[n, a] = 0
                 continue
-            s = (pos[p, a] - lower[a]) * inv_dx[a] - 0.5 + ghosts[a]
-            b = int(math.floor(s))
-            w = s - b
-            b += bit
+            b = base[a] + bit
             idx[n, a] = _fold(b, a, ghosts, kinds, shape) if fold else b
-            weight *= w if bit else 1.0 - w
+            weight *= frac[a] if bit else 1.0 - frac[a]
         if not skip:
             wts[n] = weight
             n += 1
     return n
+
+
+@njit(**INLINE)
+def _cic_axis(pos, p, lower, inv_dx, ghosts, a):
+    """(padded index of the cell centre below particle ``p`` along axis ``a``, its weight of the
+    next cell); (0, 0) on an inactive axis."""
+    if ghosts[a] == 0:
+        return 0, 0.0
+    s = (pos[p, a] - lower[a]) * inv_dx[a] - 0.5 + ghosts[a]
+    b = int(math.floor(s))
+    return b, s - b
 
 
 @njit(**INLINE)
@@ -135,7 +148,7 @@ def _slab_colour(start, edge, colour):
 
 
 @njit(**PARALLEL)
-def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc, start, order, edge, scratch):
+def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc, start, order, edge):
     """The Euler stage's work on each cell, ``de = Ebar - |Wbar|^2/2 - e``, shared by volume
     (the isostrain p dV work): each inclusion phase gains ``sum_c w_c rho_c de_c v_a`` per
     unit mass (w_c its cloud-in-cell weights), each carrier constituent ``alpha_m de`` (its
@@ -143,20 +156,18 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
     (inclusion mass)/V``, ``Ec`` such that the cell's total energy is the carrier's plus its
     share of the inclusions' (internal + kinetic) exactly, and ``Xc`` (carrier slots per unit
     carrier mass, inclusion slots 0). ``acc[..., 0:2]`` is scratch (inclusion mass and energy
-    per cell), ``scratch[p, 0]`` the particle's internal energy [J]; ``start``, ``order``:
+    per cell); ``start``, ``order``:
     the slabs of :func:`sort_into_slabs`, ``edge`` its first and last edge slab."""
     n0, n1, n2 = rho.shape
     nm = carrier.size
-    for q in prange(-(-mass.size // PARTICLE_CHUNK)):
-        _gather_work(rho, Wb, Eb, e, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, scratch, np.int64(q))
     acc[...] = 0.0
     for colour in range(2):
         first, count = _slab_colour(start, edge, colour)
         for t in prange(count):
-            _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(first + 2 * t))
+            _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, np.int64(first + 2 * t))
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(s))
+            _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, np.int64(s))
     for r in prange(n1 * n2):
         j, k = r % n1, r // n1
         if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
@@ -183,15 +194,16 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
 
 
 @njit(**NJIT)
-def _gather_work(rho, Wb, Eb, e, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, scratch, q):
-    """Chunk ``q`` of :func:`share_work`'s particle loop (a separate function keeps the parallel
-    loop's code small, which numba compiles many times faster)."""
+def _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, s):
+    """Slab ``s`` of :func:`share_work`: each particle gains its cells' work (read from the
+    fields, not from ``acc``), then adds its mass and energy to ``acc`` (one cloud-in-cell
+    evaluation for both)."""
     idx = np.empty((8, 3), dtype=np.int64)
     wts = np.empty(8)
-    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
-        if not alive[p]:
-            continue
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
+    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
+    for n in range(start[s], start[s + 1]):
+        p = order[n]
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
         work = 0.0
         for c in range(nc):
             i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
@@ -202,21 +214,10 @@ def _gather_work(rho, Wb, Eb, e, pos, mass, frac, v, en, alive, lower, inv_dx, g
             if ma > 0.0:
                 en[p, a] += work * v[p, a]
                 e_p += ma * en[p, a]
-        scratch[p, 0] = e_p
-
-
-@njit(**NJIT)
-def _share_work_slab(Wb, mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, s):
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
-    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
-    for n in range(start[s], start[s + 1]):
-        p = order[n]
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
         for c in range(nc):
             i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
             acc[i, j, k, 0] += wts[c] * mass[p]
-            acc[i, j, k, 1] += wts[c] * (scratch[p, 0] + mass[p] * _kinetic(Wb, i, j, k))
+            acc[i, j, k, 1] += wts[c] * (e_p + mass[p] * _kinetic(Wb, i, j, k))
 
 
 @njit(**PARALLEL)
@@ -252,16 +253,19 @@ def _advance(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds
         scratch[p, d] = 0.0
         vel[d] = 0.0
     kin = 0.0
-    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-    for c in range(nc):
-        i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-        kin += wts[c] * _kinetic(Wb, i, j, k)
-        for d in range(nd):
-            scratch[p, d] += wts[c] * Wb[i, j, k, d]
+    # the velocity from the raw cells (ghosts hold the boundary values), the carried shares from
+    # the cells that own them (the same weights)
     nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, False, idx, wts)
     for c in range(nc):
         for d in range(nd):
             vel[d] += wts[c] * Wb[idx[c, 0], idx[c, 1], idx[c, 2], d]
+    for c in range(nc):
+        i = _fold(idx[c, 0], 0, ghosts, kinds, shape) if ghosts[0] else idx[c, 0]
+        j = _fold(idx[c, 1], 1, ghosts, kinds, shape) if ghosts[1] else idx[c, 1]
+        k = _fold(idx[c, 2], 2, ghosts, kinds, shape) if ghosts[2] else idx[c, 2]
+        kin += wts[c] * _kinetic(Wb, i, j, k)
+        for d in range(nd):
+            scratch[p, d] += wts[c] * Wb[i, j, k, d]
     scratch[p, 3] = mass[p] * (kin + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
     out = False
     for d in range(nd):
@@ -487,13 +491,14 @@ def phase_kernels(P, T, step, transform) -> dict:
 
     @chunked
     @njit(**KERNEL)
-    def phase_step(prms, params, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt, lower, inv_dx, ghosts, kinds, converted, touched, q):
+    def phase_step(prms, params, p_onset, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt, lower, inv_dx, ghosts, kinds, converted, touched, q):
         """Phase transition of the particles of chunk ``q`` (:data:`PARTICLE_CHUNK` particles)
         whose parent slot is ``src`` and product slot ``dst``: the phase diagram's
         ``step(p, T, x, dt, params) -> x_new`` at the parent phase's (p, T) advances the product
         fraction; the converted mass takes the state ``transform(rho_from, e_from, prms[src],
         prms[dst]) -> (rho_to, e_to)`` and mixes, mass-weighted, into the particle's product
-        phase. The cell's energy is untouched: the averaging stage that follows re-equilibrates
+        phase; particles whose parent pressure is at most ``p_onset`` (the diagram's
+        ``onset_pressure``) convert nothing and skip the temperature. The cell's energy is untouched: the averaging stage that follows re-equilibrates
         the cell (the surroundings do the p dV work of the volume change). Writes
         the chunk's converted mass [kg] to ``converted[q]``, sets ``touched`` (padded, int8) to 1
         in the cloud-in-cell cells of every converting particle, and returns the number of
@@ -508,7 +513,10 @@ def phase_kernels(P, T, step, transform) -> dict:
                 continue
             rho_from = 1.0 / v[p, 0]
             e_from = en[p, 0]
-            x_new = step(P(src, rho_from, e_from, prms), T(src, rho_from, e_from, prms), x, dt, params)
+            pp = P(src, rho_from, e_from, prms)
+            if pp <= p_onset:
+                continue
+            x_new = step(pp, T(src, rho_from, e_from, prms), x, dt, params)
             if not x_new > x:
                 continue
             rho_to, e_to = transform(rho_from, e_from, prms[src], prms[dst])

@@ -41,9 +41,22 @@ NEWTON_MAX = 12
 NEWTON_HALVINGS = 4
 
 
-def phase_volume_kernel(P, C2):
-    """``phase_volume(prms, m, v0, e0, p) -> (v, iterations, ok)`` bound to the material
-    dispatchers (pressure, c^2): the volume of a phase of material ``m`` relaxed from
+def state_dispatcher(P, C2, G, S=None):
+    """``S(m, rho, e, prms) -> (p, c^2, Gamma)``: the engine's fused dispatcher where a factory
+    receives one (``S``), else the three dispatchers in turn (for callers that bind only those)."""
+    if S is not None:
+        return S
+
+    @njit(**KERNEL)
+    def state(m, r, e, prms):
+        return P(m, r, e, prms), C2(m, r, e, prms), G(m, r, e, prms)
+
+    return state
+
+
+def phase_volume_kernel(S):
+    """``phase_volume(prms, m, v0, e0, p) -> (v, iterations, ok)`` bound to the fused material
+    dispatcher ``S`` (p, c^2, Gamma): the volume of a phase of material ``m`` relaxed from
     ``(v0, e0)`` to the pressure ``p`` with the work ``-p dv`` (``ok`` False where the
     phase has no admissible state at ``p``, e.g. a gas at ``p <= 0``)."""
 
@@ -52,8 +65,7 @@ def phase_volume_kernel(P, C2):
         """(h, dh/dv, admissible) of the per-phase equation at volume v."""
         r = 1.0 / v
         ea = e0 - p * (v - v0)
-        pa = P(m, r, ea, prms)
-        c2 = C2(m, r, ea, prms)
+        pa, c2, _ = S(m, r, ea, prms)
         if not (v > 0.0 and math.isfinite(pa) and c2 > 0.0 and math.isfinite(c2)):
             return -math.inf, 0.0, False
         return pa - p, -r * r * c2, True
@@ -106,11 +118,13 @@ def phase_volume_kernel(P, C2):
     return phase_volume
 
 
-def relaxation_kernels(P, C2, G):
+def relaxation_kernels(P, C2, G, S=None):
     """The pressure-relaxation solver bound to the material dispatchers (pressure, c^2,
-    Grueneisen): ``relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out) ->
-    (p, iterations, status)`` (see the module docstring), with its parts."""
-    phase_volume = phase_volume_kernel(P, C2)
+    Grueneisen, and the fused ``S`` where the caller has it: :func:`state_dispatcher`):
+    ``relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out) -> (p, iterations,
+    status)`` (see the module docstring), with its parts."""
+    S = state_dispatcher(P, C2, G, S)
+    phase_volume = phase_volume_kernel(S)
 
     @njit(**KERNEL)
     def relax_newton(prms, n, mat, Y, v0, e0, v, tol, max_iter, v_out, e_out):
@@ -127,12 +141,17 @@ def relaxation_kernels(P, C2, G):
         ``16 eps max rho_a c_a^2``, and the volume constraint holds as in :func:`relax_bracketed`;
         steps are halved while they leave the admissible volumes; at most ``min(NEWTON_MAX, max_iter)``
         iterations. Returns (p, iterations, converged); on False the bracketed solve takes over."""
-        work = np.empty(2 * n)  # f_a / A_a, B_a / A_a
+        # f_a / A_a, B_a / A_a; the predictor's p_a, c_a^2, Gamma_a (the first iteration's)
+        work = np.empty(5 * n)
         p = 0.0
         for a in range(n):
             v_out[a] = v0[a]
             e_out[a] = e0[a]
-            p += Y[a] * v0[a] / v * P(mat[a], 1.0 / v0[a], e0[a], prms)
+            pa, c2, g = S(mat[a], 1.0 / v0[a], e0[a], prms)
+            work[2 * n + a] = pa
+            work[3 * n + a] = c2
+            work[4 * n + a] = g
+            p += Y[a] * v0[a] / v * pa
         if not math.isfinite(p):
             return p, 0, False
         for it in range(1, min(NEWTON_MAX, max_iter) + 1):
@@ -144,9 +163,10 @@ def relaxation_kernels(P, C2, G):
             kmax = 0.0
             for a in range(n):
                 r = 1.0 / v_out[a]
-                pa = P(mat[a], r, e_out[a], prms)
-                c2 = C2(mat[a], r, e_out[a], prms)
-                g = G(mat[a], r, e_out[a], prms)
+                if it == 1:
+                    pa, c2, g = work[2 * n + a], work[3 * n + a], work[4 * n + a]
+                else:
+                    pa, c2, g = S(mat[a], r, e_out[a], prms)
                 A = -r * r * c2 + r * g * (pa - p)
                 if not (math.isfinite(pa) and c2 > 0.0 and math.isfinite(g) and A < 0.0):
                     return p, it, False
@@ -209,8 +229,7 @@ def relaxation_kernels(P, C2, G):
         for a in range(n):
             v_out[a] = v0[a]
             e_out[a] = e0[a]
-            pa = P(mat[a], 1.0 / v0[a], e0[a], prms)
-            c2 = C2(mat[a], 1.0 / v0[a], e0[a], prms)
+            pa, c2, _ = S(mat[a], 1.0 / v0[a], e0[a], prms)
             if math.isfinite(pa) and c2 > 0.0:
                 lo = min(lo, pa)
                 hi = max(hi, pa)
@@ -239,8 +258,7 @@ def relaxation_kernels(P, C2, G):
                 ea = e0[a] - p * (va - v0[a])
                 e_out[a] = ea
                 r = 1.0 / va
-                c2 = C2(mat[a], r, ea, prms)
-                g = G(mat[a], r, ea, prms)
+                _, c2, g = S(mat[a], r, ea, prms)
                 ok = ok and oka
                 F += Y[a] * va
                 dF -= Y[a] * (1.0 + g * (va - v0[a]) * r) * va * va / c2

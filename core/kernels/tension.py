@@ -47,7 +47,7 @@ from .options import KERNEL
 from .relaxation import phase_volume_kernel
 
 
-def tension_kernels(P, C2, solve):
+def tension_kernels(P, S, solve):
     """``void_step`` bound to the material dispatchers and the closure rule's cell solver
     ``solve`` (the contract of :mod:`shockmix.mixture`)::
 
@@ -65,7 +65,7 @@ def tension_kernels(P, C2, solve):
     traces. Returns the solve's result, the specific volume of the active
     part after the step (``v`` less the void, or ``v`` plus the closed void) and the new
     ``phi_void``; ``event`` is one of the ``VOID_*`` codes of :mod:`.mixture`."""
-    phase_volume = phase_volume_kernel(P, C2)
+    phase_volume = phase_volume_kernel(S)
 
     @njit(**KERNEL)
     def strength(n, mat, spall):

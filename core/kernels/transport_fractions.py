@@ -13,6 +13,7 @@ order as the final stage, so each constituent's mass ``sum rho Y_m V`` telescope
 like the total mass.
 """
 
+import numpy as np
 from numba import njit, prange
 
 from .reconstruction import half_slope_w
@@ -28,39 +29,53 @@ def _donor_index(dM, d, i, j, k, di, dj, dk):
 
 
 @njit(**PARALLEL)
-def transport_fractions(rho, X, dM, volume, ghosts, limiter, X_new):
-    """``X_new`` (interior cells) from ``X`` of time level n and the mass fluxes; ``limiter``
-    < 0 selects the first-order donor value, otherwise the limiter code of order 2."""
+def transport_fractions(rho, X, dM, volume, ghosts, limiter, transported, X_new):
+    """``X_new`` (interior cells) from ``X`` of time level n and the mass fluxes, for the
+    components ``c`` with ``transported[c]`` nonzero (the others are left as they are);
+    ``limiter`` < 0 selects the first-order donor value, otherwise the limiter code of order 2.
+    The faces' donors and mass fluxes are found once per cell, then every component is
+    transported through them."""
     n0, n1 = rho.shape[0], rho.shape[1]
     g0 = ghosts[0]
     nc = X.shape[3]
+    axes = np.zeros(3, dtype=np.int64)
+    na = 0
+    for d in range(3):
+        if ghosts[d] != 0:
+            axes[na] = d
+            na += 1
     for r in prange(n_rows(rho.shape, ghosts)):
         j, k = row(r, ghosts, n1)
+        # per active axis t, face s (0 lower, 1 upper): donor cell, sign of the slope, mass flux
+        donor = np.empty((3, 2, 3), dtype=np.int64)
+        sign = np.empty((3, 2))
+        flow = np.empty((3, 2))
         for i in range(g0, n0 - g0):
             mass = rho[i, j, k] * volume[i]
             net = 0.0
-            for d in range(3):
-                if ghosts[d] == 0:
-                    continue
+            for t in range(na):
+                d = axes[t]
                 di, dj, dk = _offset(d)
                 net += dM[i + di, j + dj, k + dk, d] - dM[i, j, k, d]
+                flow[t, 0] = dM[i, j, k, d]
+                flow[t, 1] = dM[i + di, j + dj, k + dk, d]
+                a, b, e, sh = _donor_index(dM, d, i + di, j + dj, k + dk, di, dj, dk)
+                donor[t, 1, 0], donor[t, 1, 1], donor[t, 1, 2], sign[t, 1] = a, b, e, sh
+                a, b, e, sl = _donor_index(dM, d, i, j, k, di, dj, dk)
+                donor[t, 0, 0], donor[t, 0, 1], donor[t, 0, 2], sign[t, 0] = a, b, e, sl
             new_mass = mass - net
             for q in range(nc):
+                if not transported[q]:
+                    continue
                 flux = 0.0
-                for d in range(3):
-                    if ghosts[d] == 0:
-                        continue
-                    di, dj, dk = _offset(d)
-                    m_lo = dM[i, j, k, d]
-                    m_hi = dM[i + di, j + dj, k + dk, d]
-                    a, b, e, sh = _donor_index(dM, d, i + di, j + dj, k + dk, di, dj, dk)
-                    x, y, z, sl = _donor_index(dM, d, i, j, k, di, dj, dk)
-                    xh = X[a, b, e, q]
-                    xl = X[x, y, z, q]
+                for t in range(na):
+                    xh = X[donor[t, 1, 0], donor[t, 1, 1], donor[t, 1, 2], q]
+                    xl = X[donor[t, 0, 0], donor[t, 0, 1], donor[t, 0, 2], q]
                     if limiter >= 0:
-                        xh += sh * half_slope_w(X, q, a, b, e, di, dj, dk, limiter)
-                        xl += sl * half_slope_w(X, q, x, y, z, di, dj, dk, limiter)
-                    flux += xh * m_hi - xl * m_lo
+                        di, dj, dk = _offset(axes[t])
+                        xh += sign[t, 1] * half_slope_w(X, q, donor[t, 1, 0], donor[t, 1, 1], donor[t, 1, 2], di, dj, dk, limiter)
+                        xl += sign[t, 0] * half_slope_w(X, q, donor[t, 0, 0], donor[t, 0, 1], donor[t, 0, 2], di, dj, dk, limiter)
+                    flux += xh * flow[t, 1] - xl * flow[t, 0]
                 X_new[i, j, k, q] = (mass * X[i, j, k, q] - flux) / new_mass
 
 

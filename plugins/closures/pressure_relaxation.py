@@ -36,9 +36,9 @@ from shockmix.plugin import KERNEL, closure_rule, hookimpl, relaxation_kernels
 SHOCKMIX_API = "1"
 
 
-def make_solve(P, C2, EN, G, T):
+def make_solve(P, C2, EN, G, T, S):
     """The closure rule's cell solver (the contract of :mod:`shockmix.mixture`)."""
-    relax = relaxation_kernels(P, C2, G)
+    relax = relaxation_kernels(P, C2, G, S)
 
     @njit(**KERNEL)
     def solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):

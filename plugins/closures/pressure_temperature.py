@@ -45,10 +45,10 @@ EPS = 2.220446049250313e-16
 KEEP = 1e-10
 
 
-def make_solve(P, C2, EN, G, T):
+def make_solve(P, C2, EN, G, T, S):
     """The cell solver (the closure contract of :mod:`shockmix.mixture`) bound to the material
     dispatchers; it starts from the pressure-relaxation solver bound to the same ones."""
-    relax = relaxation_kernels(P, C2, G)
+    relax = relaxation_kernels(P, C2, G, S)
 
     @njit(**KERNEL)
     def _merit(prms, n, mat, Y, vv, ee, v, e, p, Tm, out_p, out_t, out_c2):

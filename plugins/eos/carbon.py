@@ -185,6 +185,19 @@ def gruneisen_point(rho, e, prm):
 
 
 @njit(**NJIT)
+def state_point(rho, e, prm):
+    """(p, c^2, Gamma) with the density terms evaluated once (the expressions of the three kernels)."""
+    pv, dpv, phi = _vinet(rho, prm)
+    gamma, dgr, theta = _gruneisen(rho, prm)
+    T0 = prm[7]
+    e0, s0, f0, c0 = _einstein(theta, T0, prm[8])
+    e_ref = prm[9] + phi + T0 * s0
+    de_ref = pv / (rho * rho) - T0 * gamma * c0 / rho
+    p = pv + gamma * rho * (e - e_ref)
+    return p, dpv + dgr * (e - e_ref) - gamma * rho * de_ref + gamma * p / rho, gamma
+
+
+@njit(**NJIT)
 def state_kernel(rho, e, prm, p_out, c_out):
     n_bad = 0
     for i in range(rho.size):

@@ -258,6 +258,12 @@ class GraphiteDiamond:
         self.transform_point, self._transform_array = transform_kernel(*kernels)
 
     @property
+    def onset_pressure(self) -> float:
+        """No conversion at p <= P0 + overpressure [Pa]: the line rises with T > 0 (S >= 0)."""
+        p0, slope, over = self.params[:3]
+        return float(p0 + over) if slope >= 0.0 else -math.inf
+
+    @property
     def params_from(self) -> np.ndarray:
         return self.eos_from.params
 
