@@ -17,7 +17,10 @@ of numba kernels defined inside them (numba calls a closure's functions statical
   ``cache=True`` kernel; a *chunked* kernel (:func:`shockmix.kernels.options.chunked`)
   becomes a per-chunk kernel and a ``prange`` loop over the chunks that calls it (the
   loop's own code stays tiny, which keeps numba's parallel passes fast; the chunk index is
-  passed as int64 so that the chunk kernel compiles for one signature).
+  passed as int64 so that the chunk kernel compiles for one signature). The loop visits the
+  chunks in a strided order (:func:`shockmix.kernels.options.spread_stride`), so that each
+  thread's contiguous share of the loop samples the whole grid: mixed cells and cells that
+  change cluster, and numba's static schedule would hand one thread most of them.
 
 The module lives in ``cache_dir()/dispatch`` under a name that hashes its source text (so
 the plugin set, the materials' order and the plugin functions name it) and the sources of
@@ -189,7 +192,9 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
                     "@njit(**PARALLEL)",
                     f"def {wrapper}({', '.join(['nc'] + params[:-1])}):",
                     "    counts = np.zeros(nc, dtype=np.int64)",
-                    "    for q in prange(nc):",
+                    "    stride = spread_stride(nc)",
+                    "    for t in prange(nc):",
+                    "        q = (t * stride) % nc",
                     f"        counts[q] = _{wrapper}_chunk({', '.join(params[:-1] + ['np.int64(q)'])})",
                     "    return counts.sum()",
                 ]
@@ -201,7 +206,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         "import numpy as np",
         "from numba import njit, prange",
         "",
-        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL",
+        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL, spread_stride",
     ]
     lines += [f"import {module} as {a}" for module, a in modules.items()]
     return "\n".join(lines + [""] + body) + "\n", set(modules)

@@ -6,6 +6,7 @@ relocates the cache); ``PARALLEL`` kernels split their outer loop over numba's t
 which the step's admissibility checks catch, instead of raising inside a kernel.
 """
 
+import math
 import os
 
 from numba import njit
@@ -28,9 +29,20 @@ INLINE = dict(NJIT, inline="always")
 KERNEL = dict(nogil=True, error_model="numpy")
 
 
+@njit(**NJIT)
+def spread_stride(n):
+    """A stride coprime with ``n`` near 0.618 n: ``t -> (t * stride) % n`` permutes 0..n-1 so
+    that every run of consecutive t is spread over the whole range (a golden-ratio sequence)."""
+    stride = max(1, int(0.6180339887498949 * n))
+    while math.gcd(stride, n) != 1:
+        stride += 1
+    return stride
+
+
 def chunked(kernel):
     """Mark a factory-built kernel as *chunked*: it takes a chunk index ``q`` (int64) last and
     returns a count for that chunk; :mod:`shockmix.specialise` generates a kernel that takes the
-    number of chunks first, runs them over numba's threads and returns the sum of the counts."""
+    number of chunks first, runs them over numba's threads (in the order of :func:`spread_stride`)
+    and returns the sum of the counts."""
     kernel.chunked = True
     return kernel
