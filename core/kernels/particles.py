@@ -72,25 +72,27 @@ def cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, fold, idx, wts):
     b0, w0 = _cic_axis(pos, p, lower, inv_dx, ghosts, 0)
     b1, w1 = _cic_axis(pos, p, lower, inv_dx, ghosts, 1)
     b2, w2 = _cic_axis(pos, p, lower, inv_dx, ghosts, 2)
-    base = (b0, b1, b2)
-    frac = (w0, w1, w2)
+    a0, a1, a2 = ghosts[0] != 0, ghosts[1] != 0, ghosts[2] != 0
+    # per axis the lower and upper cell (folded once for a deposit)
+    l0, h0 = (_fold(b0, 0, ghosts, kinds, shape), _fold(b0 + 1, 0, ghosts, kinds, shape)) if fold and a0 else (b0, b0 + 1)
+    l1, h1 = (_fold(b1, 1, ghosts, kinds, shape), _fold(b1 + 1, 1, ghosts, kinds, shape)) if fold and a1 else (b1, b1 + 1)
+    l2, h2 = (_fold(b2, 2, ghosts, kinds, shape), _fold(b2 + 1, 2, ghosts, kinds, shape)) if fold and a2 else (b2, b2 + 1)
     n = 0
-    for corner in range(8):
-        weight = 1.0
-        skip = False
-        for a in range(3):
-            bit = (corner >> a) & 1
-            if ghosts[a] == 0:
-                if bit:
-                    skip = True
-                idx[n, a] = 0
-                continue
-            b = base[a] + bit
-            idx[n, a] = _fold(b, a, ghosts, kinds, shape) if fold else b
-            weight *= frac[a] if bit else 1.0 - frac[a]
-        if not skip:
-            wts[n] = weight
-            n += 1
+    for c2 in range(2 if a2 else 1):
+        for c1 in range(2 if a1 else 1):
+            for c0 in range(2 if a0 else 1):
+                weight = 1.0
+                if a0:
+                    weight *= w0 if c0 else 1.0 - w0
+                if a1:
+                    weight *= w1 if c1 else 1.0 - w1
+                if a2:
+                    weight *= w2 if c2 else 1.0 - w2
+                idx[n, 0] = h0 if c0 else l0
+                idx[n, 1] = h1 if c1 else l1
+                idx[n, 2] = h2 if c2 else l2
+                wts[n] = weight
+                n += 1
     return n
 
 
