@@ -148,7 +148,8 @@ def pressure_point(rho, e, prm):
 
 
 @njit(**NJIT)
-def sound_speed2_point(rho, e, prm):
+def state_point(rho, e, prm):
+    """(p, c^2, Gamma) with the density terms evaluated once (p and Gamma by the expressions of their kernels)."""
     pv, dpv, phi = _vinet(rho, prm)
     gamma, dgr, theta = _gruneisen(rho, prm)
     T0 = prm[7]
@@ -156,7 +157,12 @@ def sound_speed2_point(rho, e, prm):
     e_ref = prm[9] + phi + T0 * s0
     de_ref = pv / (rho * rho) - T0 * gamma * c0 / rho
     p = pv + gamma * rho * (e - e_ref)
-    return dpv + dgr * (e - e_ref) - gamma * rho * de_ref + gamma * p / rho
+    return p, dpv + dgr * (e - e_ref) - gamma * rho * de_ref + gamma * p / rho, gamma
+
+
+@njit(**NJIT)
+def sound_speed2_point(rho, e, prm):
+    return state_point(rho, e, prm)[1]
 
 
 @njit(**NJIT)
@@ -182,19 +188,6 @@ def energy_point(rho, p, prm):
 def gruneisen_point(rho, e, prm):
     x = prm[0] / rho
     return prm[4] + (prm[3] - prm[4]) * x ** prm[5]
-
-
-@njit(**NJIT)
-def state_point(rho, e, prm):
-    """(p, c^2, Gamma) with the density terms evaluated once (the expressions of the three kernels)."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
-    T0 = prm[7]
-    e0, s0, f0, c0 = _einstein(theta, T0, prm[8])
-    e_ref = prm[9] + phi + T0 * s0
-    de_ref = pv / (rho * rho) - T0 * gamma * c0 / rho
-    p = pv + gamma * rho * (e - e_ref)
-    return p, dpv + dgr * (e - e_ref) - gamma * rho * de_ref + gamma * p / rho, gamma
 
 
 @njit(**NJIT)
