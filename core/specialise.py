@@ -11,15 +11,19 @@ of numba kernels defined inside them (numba calls a closure's functions statical
 
 * defines one *material dispatcher* per EOS operation, ``P(m, a, b, prms)`` = the pressure
   kernel of material slot ``m``, likewise ``C2`` (c^2), ``EN`` (e from p), ``G``
-  (Grueneisen), ``T``: a switch over the scene's distinct EOS classes in a canonical order
-  (:func:`eos_kinds`), on ``prms = (kind, table)`` (:func:`material_params`): ``kind[m]``
-  the class of slot m, ``table[m]`` its parameter array. Scenes whose materials use the same
-  EOS classes, in whatever number and order, share one module;
+  (Grueneisen), ``T``, and ``S`` = (p, c^2, Gamma) at once: a switch over the scene's
+  distinct EOS classes in a canonical order (:func:`eos_kinds`), on ``prms = (kind, table)``
+  (:func:`material_params`): ``kind[m]`` the class of slot m, ``table[m]`` its parameter
+  array. Scenes whose materials use the same EOS classes, in whatever number and order,
+  share one module;
 * calls the factories with them, and wraps every kernel they return in a module-level
   ``cache=True`` kernel; a *chunked* kernel (:func:`shockmix.kernels.options.chunked`)
   becomes a per-chunk kernel and a ``prange`` loop over the chunks that calls it (the
   loop's own code stays tiny, which keeps numba's parallel passes fast; the chunk index is
-  passed as int64 so that the chunk kernel compiles for one signature).
+  passed as int64 so that the chunk kernel compiles for one signature). The loop visits the
+  chunks in a strided order (:func:`shockmix.kernels.options.spread_stride`), so that each
+  thread's contiguous share of the loop samples the whole grid: mixed cells and cells that
+  change cluster, and numba's static schedule would hand one thread most of them.
 
 The module lives in ``cache_dir()/dispatch`` under a name that hashes its source text (so
 the plugin set, the materials' order and the plugin functions name it) and the sources of
@@ -58,6 +62,10 @@ EOS_OPS = {
     "G": "gruneisen_point",
     "T": "temperature_point",
 }
+
+#: the dispatchers: one per EOS operation, and ``S(m, rho, e, prms) -> (p, c^2, Gamma)``, the
+#: material's ``state_point`` where its class binds one, else its three kernels in turn
+DISPATCHERS = tuple(EOS_OPS) + ("S",)
 
 _LOADED: dict[str, ModuleType] = {}
 
@@ -163,8 +171,15 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         for k, cls in enumerate(classes):
             module, name = _reference(getattr(cls, op), f"{cls.__name__}.{op}")
             body.append(f"_{short}{k} = {alias(module)}.{name}")
-    for short in EOS_OPS:
-        body += ["", "", "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
+    for k, cls in enumerate(classes):
+        if cls.state_point is not None:
+            module, name = _reference(cls.state_point, f"{cls.__name__}.state_point")
+            body.append(f"_S{k} = {alias(module)}.{name}")
+        else:
+            body += ["", "", "@njit(**NJIT)", f"def _S{k}(a, b, prm):", f"    return _P{k}(a, b, prm), _C2{k}(a, b, prm), _G{k}(a, b, prm)"]
+    for short in DISPATCHERS:
+        # S, the mixture kernels' dispatcher, is inlined where it is called
+        body += ["", "", "@njit(**INLINE)" if short == "S" else "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]
         if len(classes) > 1:
             body.append("    k = prms[0][m]")
         for k in range(len(classes) - 1):
@@ -172,7 +187,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         body.append(f"    return _{short}{len(classes) - 1}(a, b, prms[1][m])")
     body.append("")
     for f, (prefix, factory, bound) in enumerate(factories):
-        names = {op: op for op in EOS_OPS}
+        names = {op: op for op in DISPATCHERS}
         for key, fn in bound.items():
             target = f"_f{f}_{key}"
             if isinstance(fn, SlotFactory):  # built from two slots' EOS kernels
@@ -203,7 +218,9 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
                     "@njit(**PARALLEL)",
                     f"def {wrapper}({', '.join(['nc'] + params[:-1])}):",
                     "    counts = np.zeros(nc, dtype=np.int64)",
-                    "    for q in prange(nc):",
+                    "    stride = spread_stride(nc)",
+                    "    for t in prange(nc):",
+                    "        q = (t * stride) % nc",
                     f"        counts[q] = _{wrapper}_chunk({', '.join(params[:-1] + ['np.int64(q)'])})",
                     "    return counts.sum()",
                 ]
@@ -215,7 +232,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         "import numpy as np",
         "from numba import njit, prange",
         "",
-        "from shockmix.kernels.options import NJIT, PARALLEL",
+        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL, spread_stride",
     ]
     lines += [f"import {module} as {a}" for module, a in modules.items()]
     return "\n".join(lines + [""] + body) + "\n", set(modules)
