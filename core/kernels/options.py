@@ -13,9 +13,10 @@ from numba import njit
 
 #: a thread of numba's OpenMP pool that finishes its share of a parallel loop spins this many
 #: times before it sleeps (libgomp's default, 300000, is about a millisecond): on a machine whose
-#: cores are shared, the spinning thread takes the core from the one still working, which made
-#: two threads 3.7 times slower than one (docs/benchmarks/heterogeneous.md). Read by libgomp when
-#: numba starts its pool, after this import; a value in the environment is kept.
+#: cores are shared, the spinning thread takes the core from the one still working (dupont-cylinder-2d
+#: at 120 x 240, 2 cores at load 2.1: 204-256 ms per step on 2 threads against 94 ms on one with
+#: the default, 75-78 ms with 10000). Read by libgomp when numba starts its pool, after this import;
+#: a value in the environment is kept.
 os.environ.setdefault("GOMP_SPINCOUNT", "10000")
 
 NJIT = dict(cache=True, nogil=True, error_model="numpy")
