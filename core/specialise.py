@@ -26,7 +26,7 @@ of numba kernels defined inside them (numba calls a closure's functions statical
   change cluster, and numba's static schedule would hand one thread most of them.
 
 The module lives in ``cache_dir()/dispatch`` under a name that hashes its source text (so
-the plugin set, the materials' order and the plugin functions name it) and the sources of
+the scene's distinct EOS classes and the plugin functions name it) and the sources of
 modules outside shockmix's own trees; its compiled code is stamped with the hash of every
 shockmix and plugin source (:mod:`shockmix.jitcache`), so an edit anywhere recompiles and a
 second process compiles nothing. No material cap: the switch has one branch per EOS class.
