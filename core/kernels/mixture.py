@@ -646,27 +646,24 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     }
 
 
+#: the statistics :func:`reduce_stats` sums over the chunks, and those it takes the largest of
+SUMMED_STATS = {
+    "mixed_cells": STAT_MIXED, "unconverged": STAT_UNCONVERGED, "failed": STAT_FAILED, "iterations": STAT_ITERATIONS,
+    "fallback": STAT_FALLBACK, "restarted": STAT_RESTARTED, "volume_repaired": STAT_VOLUME_REPAIRED,
+    "void_opened": STAT_VOID_OPENED, "void_closed": STAT_VOID_CLOSED, "void_cells": STAT_VOID_CELLS,
+    "gas_held": STAT_GAS_HELD, "unchanged": STAT_UNCHANGED, "held_out": STAT_HELD_OUT,
+}
+LARGEST_STATS = {"mismatch": STAT_MISMATCH, "energy_residual": STAT_ENERGY_RES, "volume_residual": STAT_VOLUME_RES, "void_fraction": STAT_VOID_FRACTION}
+
+
 def reduce_stats(stats: np.ndarray) -> dict:
     """Closure statistics of one averaging from the per-chunk table of :func:`average_mixed_cells`
     (``first_failure``: flat padded index of the first cell that did not converge or failed, -1)."""
+    total = stats.sum(axis=0).tolist()
+    peak = stats.max(axis=0, initial=0.0).tolist()
     first = stats[:, STAT_FIRST_FAILURE]
-    return {
-        "mixed_cells": int(stats[:, STAT_MIXED].sum()),
-        "unconverged": int(stats[:, STAT_UNCONVERGED].sum()),
-        "failed": int(stats[:, STAT_FAILED].sum()),
-        "mismatch": float(stats[:, STAT_MISMATCH].max(initial=0.0)),
-        "energy_residual": float(stats[:, STAT_ENERGY_RES].max(initial=0.0)),
-        "volume_residual": float(stats[:, STAT_VOLUME_RES].max(initial=0.0)),
-        "iterations": int(stats[:, STAT_ITERATIONS].sum()),
-        "fallback": int(stats[:, STAT_FALLBACK].sum()),
-        "restarted": int(stats[:, STAT_RESTARTED].sum()),
-        "volume_repaired": int(stats[:, STAT_VOLUME_REPAIRED].sum()),
-        "first_failure": int(first[first >= 0.0].min()) if (first >= 0.0).any() else -1,
-        "void_opened": int(stats[:, STAT_VOID_OPENED].sum()),
-        "void_closed": int(stats[:, STAT_VOID_CLOSED].sum()),
-        "void_cells": int(stats[:, STAT_VOID_CELLS].sum()),
-        "void_fraction": float(stats[:, STAT_VOID_FRACTION].max(initial=0.0)),
-        "gas_held": int(stats[:, STAT_GAS_HELD].sum()),
-        "unchanged": int(stats[:, STAT_UNCHANGED].sum()),
-        "held_out": int(stats[:, STAT_HELD_OUT].sum()),
-    }
+    hits = first[first >= 0.0]
+    out = {key: int(total[col]) for key, col in SUMMED_STATS.items()}
+    out.update({key: peak[col] for key, col in LARGEST_STATS.items()})
+    out["first_failure"] = int(hits.min()) if hits.size else -1
+    return out

@@ -98,50 +98,47 @@ N_PARAMS = 13
 
 
 # ------------------------------------------------------------------ pieces of F(v, T)
-@njit(**NJIT)
-def _vinet(rho, prm):
-    """Isotherm T0: (P_V, dP_V/drho, Phi)."""
-    rho0, k0, kp = prm[0], prm[1], prm[2]
+@njit(**INLINE)
+def _density_terms(rho, prm):
+    """The terms that depend on density alone, from one logarithm of x = rho0/rho (X = x^(1/3),
+    x^beta, x^-g_inf as exponentials of it: 4 exp and 1 log where powers cost twice as much):
+    (P_V, dP_V/drho, Phi) of the Vinet isotherm T0 and (Gamma, d(Gamma rho)/drho, theta) of the
+    Al'tshuler form."""
+    rho0, k0, kp, g0, ginf, beta = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
+    lx = math.log(rho0 / rho)
     eta = 1.5 * (kp - 1.0)
-    x = (rho0 / rho) ** (1.0 / 3.0)
-    u = eta * (1.0 - x)
+    x3 = math.exp(lx / 3.0)
+    u = eta * (1.0 - x3)
     eu = math.exp(u)
-    p = 3.0 * k0 * (1.0 - x) / (x * x) * eu
-    dp = k0 * eu / (rho * x * x) * (2.0 - x + eta * x * (1.0 - x))
+    p = 3.0 * k0 * (1.0 - x3) / (x3 * x3) * eu
+    dp = k0 * eu / (rho * x3 * x3) * (2.0 - x3 + eta * x3 * (1.0 - x3))
     phi = 9.0 * k0 / (rho0 * eta * eta) * (1.0 - (1.0 - u) * eu)
-    return p, dp, phi
-
-
-@njit(**NJIT)
-def _gruneisen(rho, prm):
-    """(Gamma, d(Gamma rho)/drho, theta) of the Al'tshuler form."""
-    g0, ginf, beta = prm[3], prm[4], prm[5]
-    x = prm[0] / rho
-    xb = x**beta
+    xb = math.exp(beta * lx)
     gamma = ginf + (g0 - ginf) * xb
     dgr = gamma - beta * (g0 - ginf) * xb
-    theta = prm[6] * x ** (-ginf) * math.exp((g0 - ginf) * (1.0 - xb) / beta)
-    return gamma, dgr, theta
+    theta = prm[6] * math.exp((g0 - ginf) * (1.0 - xb) / beta - ginf * lx)
+    return p, dp, phi, gamma, dgr, theta
 
 
-@njit(**NJIT)
+@njit(**INLINE)
 def _einstein(theta, T, cvinf):
-    """Einstein (E, S, F, C_v) per unit mass at temperature T (no zero-point term)."""
+    """Einstein (E, S, F, C_v) per unit mass at temperature T (no zero-point term), from
+    e^y - 1 and one logarithm (1 - e^-y = (e^y - 1)/e^y; 1 where e^y overflows)."""
     y = theta / T
     em1 = math.expm1(y)
-    one_minus = -math.expm1(-y)  # 1 - e^-y
+    one_minus = em1 / (1.0 + em1) if em1 < 1e300 else 1.0
+    log_one_minus = math.log(one_minus)
     e = cvinf * theta / em1
-    s = cvinf * (y / em1 - math.log(one_minus))
-    f = cvinf * T * math.log(one_minus)
-    c = cvinf * y * y * math.exp(-y) / (one_minus * one_minus)
+    s = cvinf * (y / em1 - log_one_minus)
+    f = cvinf * T * log_one_minus
+    c = cvinf * y * y / (em1 * one_minus)  # y^2 e^y / (e^y - 1)^2
     return e, s, f, c
 
 
 # ------------------------------------------------------------------ the contract kernels
 @njit(**NJIT)
 def pressure_point(rho, e, prm):
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     e0, s0, f0, c0 = _einstein(theta, prm[7], prm[8])
     e_ref = prm[9] + phi + prm[7] * s0
     return pv + gamma * rho * (e - e_ref)
@@ -150,8 +147,7 @@ def pressure_point(rho, e, prm):
 @njit(**NJIT)
 def state_point(rho, e, prm):
     """(p, c^2, Gamma) with the density terms evaluated once (p and Gamma by the expressions of their kernels)."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     T0 = prm[7]
     e0, s0, f0, c0 = _einstein(theta, T0, prm[8])
     e_ref = prm[9] + phi + T0 * s0
@@ -167,8 +163,7 @@ def sound_speed2_point(rho, e, prm):
 
 @njit(**NJIT)
 def temperature_point(rho, e, prm):
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     e0, s0, f0, c0 = _einstein(theta, prm[7], prm[8])
     eps = e - prm[9] - phi + f0
     if not eps > 0.0:
@@ -178,16 +173,14 @@ def temperature_point(rho, e, prm):
 
 @njit(**NJIT)
 def energy_point(rho, p, prm):
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     e0, s0, f0, c0 = _einstein(theta, prm[7], prm[8])
     return prm[9] + phi + prm[7] * s0 + (p - pv) / (gamma * rho)
 
 
 @njit(**NJIT)
 def gruneisen_point(rho, e, prm):
-    x = prm[0] / rho
-    return prm[4] + (prm[3] - prm[4]) * x ** prm[5]
+    return prm[4] + (prm[3] - prm[4]) * math.exp(prm[5] * math.log(prm[0] / rho))  # the bits of _density_terms' Gamma
 
 
 @njit(**NJIT)
@@ -207,8 +200,8 @@ def state_kernel(rho, e, prm, p_out, c_out):
 def _rT_terms(rho, T, prm):
     """The cold (Vinet) and Gruneisen terms at rho and the Einstein terms at T and T_ref:
     ((pv, dpv, phi), (gamma, dgr, theta), (e, s, f, c) at T, (e, s, f, c) at T_ref)."""
-    gamma, dgr, theta = _gruneisen(rho, prm)
-    return _vinet(rho, prm), (gamma, dgr, theta), _einstein(theta, T, prm[8]), _einstein(theta, prm[7], prm[8])
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
+    return (pv, dpv, phi), (gamma, dgr, theta), _einstein(theta, T, prm[8]), _einstein(theta, prm[7], prm[8])
 
 
 @njit(**NJIT)
@@ -253,15 +246,14 @@ def density_pT_point(p, T, prm):
 def entropy_point(rho, e, prm):
     """Specific entropy [J/(kg K)] (with the formation offset s_f)."""
     T = temperature_point(rho, e, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    gamma, dgr, theta = _density_terms(rho, prm)[3:]
     return prm[10] + _einstein(theta, T, prm[8])[1]
 
 
 @njit(**NJIT)
 def helmholtz_rT_point(rho, T, prm):
     """Specific Helmholtz free energy [J/kg] at density and temperature."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     f1 = _einstein(theta, T, prm[8])[2]
     f0 = _einstein(theta, prm[7], prm[8])[2]
     return prm[9] - T * prm[10] + phi + f1 - f0
@@ -270,8 +262,7 @@ def helmholtz_rT_point(rho, T, prm):
 @njit(**NJIT)
 def cold_energy_point(rho, prm):
     """The T = 0 specific internal energy [J/kg] at density rho."""
-    pv, dpv, phi = _vinet(rho, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho, prm)
     return prm[9] + phi - _einstein(theta, prm[7], prm[8])[2]
 
 
@@ -279,7 +270,7 @@ def cold_energy_point(rho, prm):
 def heat_capacity_v_point(rho, e, prm):
     """c_v [J/(kg K)] at (rho, e)."""
     T = temperature_point(rho, e, prm)
-    gamma, dgr, theta = _gruneisen(rho, prm)
+    gamma, dgr, theta = _density_terms(rho, prm)[3:]
     return _einstein(theta, T, prm[8])[3]
 
 
@@ -441,13 +432,12 @@ def make_params(config) -> np.ndarray:
     )
     rho_a = config.rho0
     for _ in range(50):
-        pv, dpv, _phi = _vinet(rho_a, prm)
+        pv, dpv = _density_terms(rho_a, prm)[:2]
         step = (pv - P_REF) / dpv
         rho_a -= step
         if abs(step) <= 1e-15 * rho_a:
             break
-    pv, dpv, phi = _vinet(rho_a, prm)
-    theta = _gruneisen(rho_a, prm)[2]
+    pv, dpv, phi, gamma, dgr, theta = _density_terms(rho_a, prm)
     s_e = _einstein(theta, T_REF, CV_INF)[1]
     prm[9] = config.H0 - P_REF / rho_a - phi - T_REF * s_e
     prm[10] = config.S0 - s_e
