@@ -13,6 +13,7 @@ the runs it finished.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
@@ -42,6 +43,22 @@ STUDIES = {
 QUICK_RUNS = {"1d": 3, "2d": 2}
 
 
+def phase_temperatures(eos, rho, e, hist) -> np.ndarray:
+    """T [K] of particle phase states (rho, e); an EOS with a history (``p_alpha``) at each
+    particle's history value ``hist``."""
+    column = type(eos).history_column if type(eos).history_point is not None else -1
+    if column < 0:
+        return eos.temperature(rho, e)
+    T = np.empty_like(rho)
+    at = copy.copy(eos)
+    for h in np.unique(hist):
+        pick = hist == h
+        at.params = eos.params.copy()
+        at.params[column] = h
+        T[pick] = at.temperature(rho[pick], e[pick])
+    return T
+
+
 def carbon_temperature(sim) -> float:
     """Hottest carbon [K]: the largest temperature over the inclusion particles' phases that
     hold mass (the parent where its share is positive, the product where it is)."""
@@ -52,7 +69,7 @@ def carbon_temperature(sim) -> float:
         slots = P.mat if phase == 0 else P.prod
         for slot in np.unique(slots[P.alive & held & (slots >= 0)]):
             pick = P.alive & held & (slots == slot)
-            T = eos[slot].temperature(1.0 / P.v[pick, phase], P.en[pick, phase])
+            T = phase_temperatures(eos[slot], 1.0 / P.v[pick, phase], P.en[pick, phase], P.hist[pick])
             hottest = max(hottest, float(np.max(T)))
     return hottest
 

@@ -25,6 +25,16 @@ specific-internal-energy ranges inside which its kernels are valid. EOS with a
 meaningful temperature inverse also implement ``state_from_pT(p, T) -> (rho, e)``.
 A class whose admissible states all have ``p > 0`` (a gas: it cannot follow a mixture
 into tension) sets ``holds_tension = False`` (:mod:`shockmix.kernels.tension`).
+
+History (optional): an EOS whose state depends on the path, not on (rho, e) alone (the
+irreversible compaction of a porous solid, ``p_alpha``), binds a kernel
+``history_point(rho, e, params) -> h'`` and sets ``history_column``: ``params[history_column]``
+is the history value h (its build-time value the initial one). The engine carries h per
+inclusion particle (the parent phase; an inclusion material only), writes it into that
+column before every evaluation of the particle's state or of its cell's phase (the cell's h
+the mass-weighted cloud-in-cell mean of its particles'), and after every averaging takes
+h <- min(h, history_point(rho, e, params)) at each particle's new state: a history that may
+only fall.
 """
 
 from __future__ import annotations
@@ -44,7 +54,7 @@ from .specialise import specialise
 #: the kernels an EOS class binds (``class MyEOS(EquationOfState, kernels=globals())``)
 KERNELS = ("pressure_point", "sound_speed2_point", "temperature_point", "energy_point", "gruneisen_point", "state_kernel")
 #: kernels a class may bind besides (None where it does not)
-OPTIONAL_KERNELS = ("state_point",)
+OPTIONAL_KERNELS = ("state_point", "history_point")
 
 
 @njit(**INLINE)
@@ -109,6 +119,9 @@ class EquationOfState:
     gruneisen_point: ClassVar[Callable]
     state_kernel: ClassVar[Callable]
     state_point: ClassVar[Callable | None] = None
+    #: the history kernel and the column of ``params`` holding the history (see above)
+    history_point: ClassVar[Callable | None] = None
+    history_column: ClassVar[int] = -1
     #: False where every admissible state has p > 0 (ideal gas, detonation products)
     holds_tension: ClassVar[bool] = True
 

@@ -49,7 +49,7 @@ from .specialise import SlotFactory, specialise
 #: particle arrays written to checkpoints (prefix ``inclusions_``)
 #: about this many slabs per deposit (see :mod:`.kernels.particles`)
 SLABS = 64
-PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "alive")
+PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "hist", "alive")
 
 
 @dataclass
@@ -63,6 +63,8 @@ class Particles:
     frac: np.ndarray
     v: np.ndarray
     en: np.ndarray
+    #: history value of the parent phase (:mod:`shockmix.eos`, "history"; 0 without)
+    hist: np.ndarray
     alive: np.ndarray
 
     def copy(self) -> "Particles":
@@ -144,6 +146,9 @@ class Inclusions:
             [(f"d{q}_", K.phase_kernels, _phase_bindings(d, src, dst)) for q, (d, src, dst) in enumerate(self.diagrams)],
             f"phase transitions {[type(d).__name__ for d, _, _ in self.diagrams]}",
         ) if self.diagrams else None
+        #: ``update_history``, where a slot's EOS has a history (:func:`~.kernels.particles.history_kernels`)
+        self.histories = specialise([type(eos) for eos in mixture.eos], [("", K.history_kernels, {})], "inclusion histories") if (mixture.prms[2] >= 0).any() else None
+        self.history_weight = np.zeros_like(mixture.history) if self.histories is not None else None
         self.lower = np.array(list(grid.lower) + [0.0] * (3 - grid.ndim))
         self.upper = np.array(list(grid.upper) + [1.0] * (3 - grid.ndim))
         self.ndim = grid.ndim
@@ -266,7 +271,7 @@ class Inclusions:
         prod_of = {src: dst for _, src, dst in self.diagrams}
         P = Particles(
             pos=np.zeros((count, 3)), mass=np.zeros(count), mat=np.zeros(count, np.int64), prod=np.full(count, -1, np.int64),
-            frac=np.zeros(count), v=np.zeros((count, 2)), en=np.zeros((count, 2)), alive=np.ones(count, np.bool_),
+            frac=np.zeros(count), v=np.zeros((count, 2)), en=np.zeros((count, 2)), hist=np.zeros(count), alive=np.ones(count, np.bool_),
         )
         start = 0
         for pos, mass, m, en, v in chunks:
@@ -274,7 +279,22 @@ class Inclusions:
             P.pos[sl, :nd], P.mass[sl], P.mat[sl], P.prod[sl] = pos, mass, m, prod_of.get(m, -1)
             P.v[sl, :], P.en[sl, 0], P.en[sl, 1] = v, en, en
             start += len(mass)
+        P.hist[:] = self._initial_history(P.mat)
         return P
+
+    def _initial_history(self, mat: np.ndarray) -> np.ndarray:
+        """The build-time history value of each particle's parent slot (0 without a history)."""
+        _, table, cols, _ = self.mixture.prms
+        return np.where(cols[mat] >= 0, table[mat, np.maximum(cols[mat], 0)], 0.0)
+
+    def deposit_history(self, sim, P: Particles) -> None:
+        """The cells' history values (``mixture.history``) from the particles ``P``, ghosts filled."""
+        if self.histories is None:
+            return
+        lower, inv_dx, ghosts = self._geometry(sim)
+        _, table, cols, out = self.mixture.prms
+        K.deposit_history(P.pos, P.mass, P.frac, P.mat, P.hist, P.alive, cols, table, lower, inv_dx, ghosts, sim.boundary_kinds, out, self.history_weight)
+        self.mixture.fill_ghosts(sim, out)
 
     # ------------------------------------------------------------------ kernels
     def _geometry(self, sim):
@@ -301,6 +321,7 @@ class Inclusions:
             sim.grid.volume, self.slab_start, self.order, self.slab_edge, self.mixture.everywhere if mask is None else mask,
         )
         self.mixture.fill_ghosts(sim, s.X)
+        self.deposit_history(sim, P)
 
     def hold(self, s) -> None:
         """Keep the mixture fields of ``s`` before an equilibrium solve, for :meth:`scatter`."""
@@ -311,6 +332,9 @@ class Inclusions:
         P = self.particles if P is None else P
         lower, inv_dx, ghosts = self._geometry(sim)
         self.dropped_increments += K.scatter_states(s.X, self.X0, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
+        if self.histories is not None:
+            # the history may only fall: each particle's at its new state
+            self.histories.update_history(self.mixture.prms, P.v, P.en, P.mat, P.frac, P.hist, P.alive)
 
     def share_work(self, sim) -> None:
         """Start of a step attempt: the trial particles from the accepted ones, the Euler stage's
@@ -318,6 +342,7 @@ class Inclusions:
         self.trial.copy_from(self.particles)
         self.dropped_increments = 0
         s, P, grid = sim.state, self.trial, sim.grid
+        self.deposit_history(sim, P)
         lower, inv_dx, ghosts = self._geometry(sim)
         self.sort(sim, P)
         K.share_work(
@@ -352,7 +377,7 @@ class Inclusions:
         for q, (diagram, src, dst) in enumerate(self.diagrams):
             f = getattr(self.compiled, f"d{q}_phase_step")(
                 self.converted_chunks.size, mixture.prms, diagram.params, float(getattr(diagram, "onset_pressure", -np.inf)),
-                float(getattr(diagram, "back_onset_temperature", np.inf)), src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, dt,
+                float(getattr(diagram, "back_onset_temperature", np.inf)), src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.hist, P.alive, dt,
                 lower, inv_dx, ghosts, sim.boundary_kinds, self.converted_chunks, self.reverted_chunks, self.touched,
             )
             converted, reverted = converted + float(self.converted_chunks.sum()), reverted + float(self.reverted_chunks.sum())
@@ -388,7 +413,11 @@ class Inclusions:
         return {f"inclusions_{name}": getattr(self.particles, name).copy() for name in PARTICLE_ARRAYS}
 
     def restore(self, extras) -> None:
-        self.particles = Particles(*(np.array(extras[f"inclusions_{name}"]) for name in PARTICLE_ARRAYS))
+        """The particles of a checkpoint (one written before histories existed: their initial values)."""
+        arrays = {name: np.array(extras[f"inclusions_{name}"]) for name in PARTICLE_ARRAYS if f"inclusions_{name}" in extras}
+        if "hist" not in arrays:
+            arrays["hist"] = self._initial_history(arrays["mat"])
+        self.particles = Particles(**arrays)
         self.particles.alive = self.particles.alive.astype(np.bool_)
         self.trial = self.particles.copy()
 

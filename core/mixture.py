@@ -58,7 +58,7 @@ from .kernels.transport_fractions import constituent_masses
 from .scene import build_eos
 from .specs import ComponentSpec
 from shockmix.schemas import ClosureConfig
-from .specialise import material_params, specialise
+from .specialise import history_columns, material_params, specialise
 
 #: the closure rule of a multi-material scene without a ``closure`` key
 DEFAULT_RULE = "pressure_relaxation"
@@ -198,7 +198,16 @@ class Mixture:
         sigma = [math.inf if s is None else s for s in strengths] + [math.inf] * (self.void >= 0)
         tension = [float(eos.holds_tension) for eos in self.eos] + [0.0] * (self.void >= 0)
         self.spall = np.array([float(self.void)] + sigma + tension)
-        self.prms = material_params(self.eos)
+        #: per slot the history column of its parameters (-1: none) and the per-cell history
+        #: values (padded, the inclusions write them; :mod:`shockmix.eos`, "history")
+        cols = history_columns(self.eos)
+        self._check_history(scene, cols)
+        kind, table = material_params(self.eos)
+        self.history = np.zeros((*sim.grid.shape, len(self.eos)), order="F")
+        for m in np.flatnonzero(cols >= 0):
+            self.history[..., m] = table[m, cols[m]]
+        #: the kernels' ``prms`` (:mod:`shockmix.kernels.mixture`)
+        self.prms = (kind, table, cols, self.history)
         config = getattr(scene, "closure", None)
         rule_name = config.rule if config is not None else DEFAULT_RULE
         if rule_name not in registry["closure"]:
@@ -226,6 +235,17 @@ class Mixture:
         #: slots whose EOS counts anomalies of the states it is given: their phase states are
         #: passed to it after each averaging (:meth:`~shockmix.eos.EquationOfState.count_states`)
         self.counted = [m for m, eos in enumerate(self.eos) if type(eos).count_states is not EquationOfState.count_states]
+
+    def _check_history(self, scene, cols) -> None:
+        """An EOS with a history (e.g. ``p_alpha``) is carried by inclusion particles: refused
+        for a carrier material and for a phase diagram's product."""
+        carriers = carrier_materials(scene)
+        products = {cfg.to for cfg in getattr(scene, "phase_diagrams", ())}
+        for name, col in zip(self.names, cols):
+            if col >= 0 and (name in carriers or name in products):
+                role = "a carrier material" if name in carriers else "the product of a phase diagram"
+                eos = scene.materials[name].eos
+                raise SceneError(f"{name!r} (eos {eos!r}) has a history that only inclusion particles carry; it is {role}", f"materials.{name}.eos")
 
     def reset_stats(self) -> None:
         """Start the statistics of a new step (attempt)."""

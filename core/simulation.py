@@ -310,6 +310,7 @@ class Simulation:
             s.X[(*inner, slice(None))] = np.moveaxis(np.asarray(extras["X"]), 0, -1)
             if self.inclusions is not None:
                 self.inclusions.restore(extras)
+                self.inclusions.deposit_history(self, self.inclusions.particles)
             if all(k in extras for k in ("p", "c", "cf")):
                 self._load_equilibrium(s, extras)
             else:

@@ -11,7 +11,8 @@ of numba kernels defined inside them (numba calls a closure's functions statical
 
 * defines one *material dispatcher* per EOS operation, ``P(m, a, b, prms)`` = the pressure
   kernel of material slot ``m``, likewise ``C2`` (c^2), ``EN`` (e from p), ``G``
-  (Grueneisen), ``T``, and ``S`` = (p, c^2, Gamma) at once: a switch over the scene's
+  (Grueneisen), ``T``, ``S`` = (p, c^2, Gamma) at once and ``H`` (the history kernel of an
+  EOS with a history, :mod:`shockmix.eos`): a switch over the scene's
   distinct EOS classes in a canonical order (:func:`eos_kinds`), on ``prms = (kind, table)``
   (:func:`material_params`): ``kind[m]`` the class of slot m, ``table[m]`` its parameter
   array. Scenes whose materials use the same EOS classes, in whatever number and order,
@@ -63,9 +64,10 @@ EOS_OPS = {
     "T": "temperature_point",
 }
 
-#: the dispatchers: one per EOS operation, and ``S(m, rho, e, prms) -> (p, c^2, Gamma)``, the
-#: material's ``state_point`` where its class binds one, else its three kernels in turn
-DISPATCHERS = tuple(EOS_OPS) + ("S",)
+#: the dispatchers: one per EOS operation, ``S(m, rho, e, prms) -> (p, c^2, Gamma)``, the
+#: material's ``state_point`` where its class binds one, else its three kernels in turn, and
+#: ``H(m, rho, e, prms) -> h'``, its ``history_point`` (nan for a class without a history)
+DISPATCHERS = tuple(EOS_OPS) + ("S", "H")
 
 _LOADED: dict[str, ModuleType] = {}
 
@@ -101,6 +103,12 @@ def material_params(eos_list) -> tuple[np.ndarray, np.ndarray]:
     for m, p in enumerate(params):
         table[m, : p.size] = p
     return np.array(kinds, dtype=np.int64), table
+
+
+def history_columns(eos_list) -> np.ndarray:
+    """Per slot, the column of its parameter array that holds its history value (int64; -1
+    where its EOS has none; :mod:`shockmix.eos`)."""
+    return np.array([type(eos).history_column if type(eos).history_point is not None else -1 for eos in eos_list], dtype=np.int64)
 
 
 def _slot_arguments(sf: SlotFactory, kinds: list[int]) -> str:
@@ -177,6 +185,12 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
             body.append(f"_S{k} = {alias(module)}.{name}")
         else:
             body += ["", "", "@njit(**NJIT)", f"def _S{k}(a, b, prm):", f"    return _P{k}(a, b, prm), _C2{k}(a, b, prm), _G{k}(a, b, prm)"]
+    for k, cls in enumerate(classes):
+        if cls.history_point is not None:
+            module, name = _reference(cls.history_point, f"{cls.__name__}.history_point")
+            body.append(f"_H{k} = {alias(module)}.{name}")
+        else:
+            body += ["", "", "@njit(**NJIT)", f"def _H{k}(a, b, prm):", "    return np.nan"]
     for short in DISPATCHERS:
         # S, the mixture kernels' dispatcher, is inlined where it is called
         body += ["", "", "@njit(**INLINE)" if short == "S" else "@njit(**NJIT)", f"def {short}(m, a, b, prms):"]

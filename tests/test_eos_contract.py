@@ -19,6 +19,8 @@ CONFIGS = {
     "coolprop": ({"eos": "coolprop", "fluid": "Water"}, (1000.0, 1100.0), (1e5, 4e5)),
     "coolprop:steam": ({"eos": "coolprop", "fluid": "Water"}, (0.5, 5.0), (2.7e6, 3.2e6)),
     "peng_robinson": ({"eos": "peng_robinson", "chemical": "methane"}, (1.0, 100.0), (5e4, 3e5)),  # supercritical: T 332-481 K, p 0.29-24 MPa
+    # porous copper, fully compacted here (p > ps: the solid's states; the crush branch in tests/test_porosity.py)
+    "p_alpha": ({"eos": "p_alpha", "solid": {"eos": "mie_gruneisen", "preset": "copper"}, "alpha0": 1.3, "pe": 1e8, "ps": 2e9}, (9500.0, 11000.0), (6e5, 1.5e6)),
 }
 
 

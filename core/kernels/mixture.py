@@ -18,7 +18,13 @@ All three are transported per unit mass by the donor-cell mass fluxes
 
 Per-cell EOS calls go through *material dispatchers* ``P(m, rho, e, prms)`` (pressure of
 material slot ``m``), ``C2``, ``EN``, ``G``, ``T``, with ``prms = (kind, table)`` the slots'
-EOS classes and parameter arrays (:func:`shockmix.specialise.material_params`). The kernels that call them are built by the factory
+EOS classes and parameter arrays (:func:`shockmix.specialise.material_params`). The kernels
+below take ``prms = (kind, table, cols, hist)``: ``cols[m]`` the column of slot m's
+parameters holding its history value (-1: none; :func:`shockmix.specialise.history_columns`)
+and ``hist[i, j, k, m]`` that value in each cell (padded; the mass-weighted mean of the
+cell's particles', :mod:`shockmix.eos`, "history"); they pass the dispatchers and the closure
+solver ``(kind, table)`` with each cell's history written into a scratch copy of the table
+(:func:`cell_params`; no copy in a scene without a history). The kernels that call them are built by the factory
 :func:`mixture_kernels` from the dispatchers and the closure rule's cell solver (numba then
 calls them statically); :mod:`shockmix.specialise` calls it in a module generated for the
 scene's plugins and caches the result on disk. Their cell loops run over chunks of
@@ -111,6 +117,28 @@ def cell_of(q, n0, n1):
 
 
 # --------------------------------------------------------------------------- helpers
+@njit(**INLINE)
+def history_table(prms):
+    """The scratch table of :func:`cell_params`: a copy of ``prms[1]`` where a slot has a
+    history, else ``prms[1]`` itself (never written then)."""
+    cols = prms[2]
+    for m in range(cols.size):
+        if cols[m] >= 0:
+            return prms[1].copy()
+    return prms[1]
+
+
+@njit(**INLINE)
+def cell_params(prms, table, i, j, k):
+    """``(kind, table)`` of the dispatchers in cell (i, j, k): every history slot's value of
+    the cell written into ``table`` (from :func:`history_table`)."""
+    cols, hist = prms[2], prms[3]
+    for m in range(cols.size):
+        if cols[m] >= 0:
+            table[m, cols[m]] = hist[i, j, k, m]
+    return (prms[0], table)
+
+
 @njit(**INLINE)
 def classify(X, i, j, k, nm):
     """(sum of the positive mass fractions, index of the largest, its value) of cell (i, j, k)."""
@@ -268,11 +296,13 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         non-finite p, c^2 < 0)."""
         n0, n1, n2 = rho.shape
         nb = 0
+        table = history_table(prms)
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
             ysum, m, ymax = classify(X, i, j, k, nm)
             if not is_pure(ysum, ymax) or voided(X, i, j, k, nm, spall):
                 continue
+            cp = cell_params(prms, table, i, j, k)
             rr, ee = rho[i, j, k], e[i, j, k]
             if not rr > 0.0:
                 p[i, j, k] = math.nan
@@ -280,8 +310,8 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                 cf[i, j, k] = math.nan
                 nb += 1
                 continue
-            pp = P(m, rr, ee, prms)
-            c2 = C2(m, rr, ee, prms)
+            pp = P(m, rr, ee, cp)
+            c2 = C2(m, rr, ee, cp)
             p[i, j, k] = pp
             if c2 >= 0.0 and math.isfinite(pp) and math.isfinite(c2):
                 cc = math.sqrt(c2)
@@ -556,6 +586,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         e0 = np.empty(nm)
         v_out = np.empty(nm)
         e_out = np.empty(nm)
+        table = history_table(prms)
         nb = 0
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
@@ -574,7 +605,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                     s[STAT_UNCHANGED] += 1.0
                 continue
             before = s[STAT_UNCONVERGED] + s[STAT_FAILED]
-            nb += _average_cell(prms, rho, e, X, prev_X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
+            nb += _average_cell(cell_params(prms, table, i, j, k), rho, e, X, prev_X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
             if s[STAT_FIRST_FAILURE] < 0.0 and s[STAT_UNCONVERGED] + s[STAT_FAILED] > before:
                 s[STAT_FIRST_FAILURE] = cell
         return nb
@@ -582,7 +613,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
 
     @njit(**KERNEL)
     def cell_temperature(prms, rho, e, X, i, j, k, nm, spall):
-        """Temperature of cell (i, j, k): the dominant material's in a pure cell, the mass-weighted
+        """Temperature of cell (i, j, k) (``prms`` its :func:`cell_params`): the dominant material's in a pure cell, the mass-weighted
         mean of the phase temperatures ``sum Y_m T_m(rho_m, e_m)`` in a mixed or voided cell, over
         the phases whose temperature is defined (a material without cv gives nan; nan when none is)."""
         ysum, best, ymax = classify(X, i, j, k, nm)
@@ -605,17 +636,20 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     def mixture_temperature(prms, rho, e, X, nm, spall, out, q):
         """:func:`cell_temperature` of the cells of chunk ``q``; returns 0."""
         n0, n1, n2 = rho.shape
+        table = history_table(prms)
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
-            out[i, j, k] = cell_temperature(prms, rho, e, X, i, j, k, nm, spall)
+            out[i, j, k] = cell_temperature(cell_params(prms, table, i, j, k), rho, e, X, i, j, k, nm, spall)
         return 0
 
 
     @njit(**KERNEL)
     def cells_temperature(prms, rho, e, X, cells, nm, spall, out):
         """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
+        table = history_table(prms)
         for c in range(cells.shape[0]):
-            out[c] = cell_temperature(prms, rho, e, X, cells[c, 0], cells[c, 1], cells[c, 2], nm, spall)
+            i, j, k = cells[c, 0], cells[c, 1], cells[c, 2]
+            out[c] = cell_temperature(cell_params(prms, table, i, j, k), rho, e, X, i, j, k, nm, spall)
 
 
     @njit(**KERNEL)
@@ -623,19 +657,21 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         """Per cell and material, the phase pressure p_m(rho_m, e_m) (nan where the material is a
         trace or absent; the cell's p in pure cells for the dominant material): ``out[..., m]``."""
         n0, n1, n2 = rho.shape
+        table = history_table(prms)
         for k in range(n2):
             for j in range(n1):
                 for i in range(n0):
+                    cp = cell_params(prms, table, i, j, k)
                     ysum, best, ymax = classify(X, i, j, k, nm)
                     for m in range(nm):
                         out[i, j, k, m] = math.nan
                     if is_pure(ysum, ymax) and not voided(X, i, j, k, nm, spall):
-                        out[i, j, k, best] = P(best, rho[i, j, k], e[i, j, k], prms)
+                        out[i, j, k, best] = P(best, rho[i, j, k], e[i, j, k], cp)
                         continue
                     for m in range(nm):
                         y = X[i, j, k, m]
                         if y > Y_TRACE * ysum:
-                            out[i, j, k, m] = P(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, prms)
+                            out[i, j, k, m] = P(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, cp)
 
     return {
         "pure_cells_state": pure_cells_state,

@@ -6,7 +6,9 @@ axis (3 columns, unused axes 0), ``mass[p]`` [kg] (per radian, or steradian, in 
 ``mat[p]`` the mixture slot of the parent material, ``prod[p]`` the slot of its phase
 diagram's product (-1: none), ``frac[p]`` the product's share of the mass [-], ``v[p, a]``
 and ``en[p, a]`` the specific volume [m^3/kg] and internal energy [J/kg] of phase ``a``
-(0 parent, 1 product), ``alive[p]`` False once it has left the domain.
+(0 parent, 1 product), ``hist[p]`` the history value of the parent phase where its EOS has
+one (:mod:`shockmix.eos`, "history"; 0 elsewhere), ``alive[p]`` False once it has left the
+domain.
 
 Mixture slots follow :mod:`.mixture` (``X[..., m]`` = Y_m, ``X[..., M + m]`` = phi_m,
 ``X[..., 2 M + m]`` = q_m, per unit cell mass); ``carrier[m]`` is :data:`CARRIER` for the
@@ -31,6 +33,7 @@ import numpy as np
 from numba import njit, prange
 
 from .boundary import PERIODIC, REFLECTIVE
+from .mixture import history_table
 from .options import INLINE, KERNEL, NJIT, PARALLEL, cell_kernel, chunked
 
 #: particles per task of the per-particle parallel loops
@@ -478,6 +481,62 @@ def _scatter(X, X0, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, ki
 
 
 @cell_kernel(NJIT)
+def deposit_history(pos, mass, frac, mat, hist, alive, cols, table, lower, inv_dx, ghosts, kinds, out, weight):
+    """``out[i, j, k, m]``: the history value of slot m in each cell (padded, interior cells;
+    the caller fills the ghosts), the cloud-in-cell mean of its particles' ``hist`` weighted by
+    their parent-phase mass, for the slots with ``cols[m] >= 0``; the slot's initial value
+    ``table[m, cols[m]]`` where no parent mass of it is. ``weight`` is scratch like ``out``.
+    Serial: every cell sums its shares in particle order."""
+    out[...] = 0.0
+    weight[...] = 0.0
+    idx = np.empty((8, 3), dtype=np.int64)
+    wts = np.empty(8)
+    n0, n1, n2, nm = out.shape
+    for p in range(mass.size):
+        m = mat[p]
+        ma = mass[p] * (1.0 - frac[p])
+        if not alive[p] or cols[m] < 0 or not ma > 0.0:
+            continue
+        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, (n0, n1, n2), True, idx, wts)
+        for c in range(nc):
+            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+            out[i, j, k, m] += wts[c] * ma * hist[p]
+            weight[i, j, k, m] += wts[c] * ma
+    for m in range(nm):
+        if cols[m] < 0:
+            continue
+        for k in range(n2):
+            for j in range(n1):
+                for i in range(n0):
+                    w = weight[i, j, k, m]
+                    out[i, j, k, m] = out[i, j, k, m] / w if w > 0.0 else table[m, cols[m]]
+
+
+def history_kernels(H) -> dict:
+    """``update_history(prms, v, en, mat, frac, hist, alive)``: every particle whose parent
+    slot m has a history (``prms[2][m] >= 0``) and some parent mass takes h <- min(h,
+    H(m, rho, e, params with h)) at its parent phase's state (:mod:`shockmix.eos`,
+    "history"), bound to the material dispatcher ``H`` (:mod:`shockmix.specialise`)."""
+
+    @njit(**KERNEL)
+    def update_history(prms, v, en, mat, frac, hist, alive):
+        cols = prms[2]
+        table = prms[1].copy()
+        cp = (prms[0], table)
+        for p in range(mat.size):
+            m = mat[p]
+            if not alive[p] or cols[m] < 0 or not frac[p] < 1.0:
+                continue
+            table[m, cols[m]] = hist[p]
+            h = H(m, 1.0 / v[p, 0], en[p, 0], cp)
+            if h < hist[p]:
+                hist[p] = h
+        return 0
+
+    return {"update_history": update_history}
+
+
+@cell_kernel(NJIT)
 def inclusion_mass(mass, alive):
     """Total mass of the particles still in the domain [kg] (serial, index order)."""
     total = 0.0
@@ -521,7 +580,7 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
 
     @chunked
     @njit(**KERNEL)
-    def phase_step(prms, params, p_onset, T_back, src, dst, pos, mass, frac, v, en, mat, prod, alive, dt, lower, inv_dx, ghosts, kinds, converted, reverted, touched, q):
+    def phase_step(prms, params, p_onset, T_back, src, dst, pos, mass, frac, v, en, mat, prod, hist, alive, dt, lower, inv_dx, ghosts, kinds, converted, reverted, touched, q):
         """Phase transition of the particles of chunk ``q`` (:data:`PARTICLE_CHUNK` particles)
         whose parent slot is ``src`` and product slot ``dst``. Forward: the phase diagram's
         ``step(p, T, x, dt, params) -> x_new >= x`` at the parent phase's (p, T) advances the
@@ -538,7 +597,12 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
         change). Writes the chunk's converted and reverted mass [kg] to ``converted[q]`` and
         ``reverted[q]``, sets ``touched`` (padded, int8) to 1 in the cloud-in-cell cells of
         every particle that changed, and returns the number of particles whose conversion (in
-        either direction) had no admissible state (they keep their phases)."""
+        either direction) had no admissible state (they keep their phases). ``prms`` is the
+        mixture kernels' (:mod:`.mixture`): a parent with a history is evaluated with the
+        particle's ``hist``."""
+        table = history_table(prms)
+        col = prms[2][src]
+        cp = (prms[0], table)
         total = 0.0
         back = 0.0
         failed = 0
@@ -547,15 +611,17 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
         for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
             if not alive[p] or mat[p] != src or prod[p] != dst:
                 continue
+            if col >= 0:
+                table[src, col] = hist[p]
             x = frac[p]
             if x < 1.0:
                 rho_from = 1.0 / v[p, 0]
                 e_from = en[p, 0]
-                pp = P(src, rho_from, e_from, prms)
+                pp = P(src, rho_from, e_from, cp)
                 if pp > p_onset:
-                    x_new = step(pp, T(src, rho_from, e_from, prms), x, dt, params)
+                    x_new = step(pp, T(src, rho_from, e_from, cp), x, dt, params)
                     if x_new > x:
-                        rho_to, e_to = transform(rho_from, e_from, prms[1][src], prms[1][dst])
+                        rho_to, e_to = transform(rho_from, e_from, table[src], table[dst])
                         if not (rho_to > 0.0 and math.isfinite(e_to)):
                             failed += 1
                             continue
@@ -567,13 +633,13 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
             if x > 0.0 and T_back < math.inf:
                 rho_to = 1.0 / v[p, 1]
                 e_to = en[p, 1]
-                T_to = T(dst, rho_to, e_to, prms)
+                T_to = T(dst, rho_to, e_to, cp)
                 if not T_to > T_back:
                     continue
-                x_new = back_step(P(dst, rho_to, e_to, prms), T_to, x, dt, params)
+                x_new = back_step(P(dst, rho_to, e_to, cp), T_to, x, dt, params)
                 if not x_new < x:
                     continue
-                rho_from, e_from = back_transform(rho_to, e_to, prms[1][dst], prms[1][src])
+                rho_from, e_from = back_transform(rho_to, e_to, table[dst], table[src])
                 if not (rho_from > 0.0 and math.isfinite(e_from)):
                     failed += 1
                     continue

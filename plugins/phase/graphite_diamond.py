@@ -329,7 +329,8 @@ class GraphiteDiamond:
         self.eos_from = eos_from if eos_from is not None else make_eos({"eos": "graphite"})
         self.eos_to = eos_to if eos_to is not None else make_eos({"eos": "diamond"})
         for eos, tag in ((self.eos_from, "graphite"), (self.eos_to, "diamond")):
-            if eos.name != tag:
+            # a porous wrapper (p_alpha) around the carbon EOS is carbon too
+            if getattr(eos, "solid", eos).name != tag:
                 raise TypeError(f"graphite_diamond needs a carbon {tag} EOS, got {eos!r}")
         kernels = type(self.eos_from).pressure_point, type(self.eos_to).pressure_point, type(self.eos_to).sound_speed2_point
         #: the numba kernel ``transform_point(rho_from, e_from, params_from, params_to)`` (see the module docstring)
