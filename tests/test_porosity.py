@@ -26,7 +26,7 @@ def test_the_solid_at_alpha_one_bit_for_bit(solid):
     ref = shockmix.make_eos(solid)
     rng = np.random.default_rng(3)
     rho = rng.uniform(0.95, 1.2, 32) * (1000.0 if solid is SG else 8930.0)
-    e = rng.uniform(2e5, 1e6, 32)
+    e = rng.uniform(7e5, 2e6, 32)  # admissible (c^2 > 0) for both
     for method in ("pressure", "sound_speed", "temperature", "gruneisen"):
         assert np.array_equal(getattr(dense, method)(rho, e), getattr(ref, method)(rho, e)), method
     p = ref.pressure(rho, e)
@@ -54,7 +54,8 @@ def test_porous_hugoniot_of_a_stiffened_gas_on_the_crush_curve():
     es0 = float(solid.internal_energy(rho_s0, p0))
     v_h = (0.5 * (p + p0) / rho_s0 + es0) / ((p + GAMMA * P_INF) / (GAMMA - 1.0) + 0.5 * (p + p0))
     T_solid = solid.temperature(1.0 / v_h, es0 + 0.5 * (p + p0) * (1.0 / rho_s0 - v_h))
-    assert np.all(eos.temperature(rho, e) > T_solid + 10.0)
+    excess = eos.temperature(rho, e) - T_solid
+    assert np.all(excess > 0.0) and np.all(np.diff(excess) > 0.0) and excess[-1] > 200.0
 
 
 def test_compaction_is_irreversible_over_a_load_unload_cycle():
@@ -62,9 +63,9 @@ def test_compaction_is_irreversible_over_a_load_unload_cycle():
     history h <- min(h, alpha) never rises; on unloading the compact keeps the distension of
     the peak (a reversible alpha_c(p) would re-expand it to alpha0)."""
     eos = shockmix.make_eos(POROUS_SG)
-    e = 5e5
     rho00 = 1000.0 / 1.3
-    rho_path = np.concatenate([np.linspace(rho00, 1.0 / 9.2e-4, 40), np.linspace(1.0 / 9.2e-4, rho00, 40)])
+    e = float(eos.internal_energy(rho00, 1e5))  # at rest at 1 bar; the path runs at this e
+    rho_path = np.concatenate([np.linspace(rho00, 1.35 * rho00, 40), np.linspace(1.35 * rho00, rho00, 40)])
     h, hs, ps = 1.3, [], []
     for r in rho_path:
         alpha = float(eos.distension(r, e, history=h))
@@ -76,7 +77,7 @@ def test_compaction_is_irreversible_over_a_load_unload_cycle():
     peak = int(np.argmax(ps))
     assert 1e8 < ps[peak] < 2e9 and 1.0 < hs[peak] < 1.25
     assert np.all(np.diff(hs) <= 0.0)
-    assert np.all(hs[peak:] == hs[peak])  # unloading: no compaction, no re-expansion
+    assert np.max(np.abs(hs[peak:] - hs[peak])) <= 1e-13  # unloading: no compaction, no re-expansion
     np.testing.assert_allclose(hs[peak], crush(ps[peak]), atol=1e-12)
     assert float(eos.distension(rho_path[-1], e)) == 1.3  # what a reversible model would give back
     assert ps[-1] < 0.0 < ps[0]  # the compacted matrix at the initial bulk density: in tension

@@ -20,11 +20,13 @@ and compaction is irreversible: with h the distension reached so far (the *histo
 ``params[0]``), alpha = min(h, alpha_c(p)). At a given (rho, e) this is one scalar root in
 alpha on [1, h]: g(alpha) = alpha - min(h, alpha_c(p_s(alpha rho, e) / alpha)) increases
 with alpha wherever the matrix is stiffer than its pressure (rho_s dp_s/drho_s > p_s), so
-the root is unique and bracketed (Illinois regula falsi, |d alpha| <= 1e-14). The other
-kernels take the matrix's at (alpha rho, e) with alpha so frozen: c^2 = c_s^2 and
-Gamma = Gamma_s exactly (the elastic, unloading branch; the slower compaction wave of the
-crush branch is not used for the CFL), T = T_s, and e(rho, p) = e_s(alpha rho, alpha p)
-with alpha = min(h, alpha_c(p)) explicit. ``history_point`` returns that alpha: the engine
+the root is unique and bracketed (Illinois regula falsi, |d alpha| <= 1e-14). T = T_s and
+e(rho, p) = e_s(alpha rho, alpha p) with alpha = min(h, alpha_c(p)) explicit. c^2 and Gamma
+are the derivatives of this p(rho, e): where alpha stays put (elastic, alpha = h, or fully
+dense) the matrix's, c^2 = c_s^2(alpha rho, e) and Gamma = Gamma_s exactly; on the crush
+curve (alpha = alpha_c(p) < h) both divided by D = 1 - F_alpha alpha_c'(p) > 1, F_alpha =
+dp/dalpha at fixed (rho, e): the slower compaction wave (the closure solvers' Newton steps
+need this slope; the elastic unloading wave is faster, c_s). ``history_point`` returns that alpha: the engine
 carries h per inclusion particle (inclusion materials only), writes it into ``params[0]``
 before every evaluation of the particle's state or its cell's phase, and after every
 averaging takes h <- min(h, history_point(...)) (``shockmix.eos``, "history"). With h = 1
@@ -109,17 +111,35 @@ def _kernels(solid_cls) -> dict:
         return x
 
     @njit(**KERNEL)
+    def state_point(rho, e, params):
+        a = distension(rho, e, params)
+        sp = params[N_OWN:]
+        rs = a * rho
+        ps_, c2, g = p_s(rs, e, sp), c2_s(rs, e, sp), g_s(rs, e, sp)
+        p = ps_ / a
+        a0, pe, ps = params[1], params[2], params[3]
+        if pe < p < ps and crush_alpha(p, a0, pe, ps) < params[0]:
+            # on the crush curve alpha = alpha_c(p): dp (1 - F_alpha alpha_c'(p)) = F_rho drho + F_e de,
+            # F_alpha = (rho_s dp_s/drho_s - p_s) / alpha^2 (dp_s/drho_s = c_s^2 - p_s Gamma_s / rho_s)
+            x = (ps - p) / (ps - pe)
+            slope = -2.0 * (a0 - 1.0) * x / (ps - pe)
+            f_alpha = (rs * (c2 - ps_ * g / rs) - ps_) / (a * a)
+            d = 1.0 - f_alpha * slope
+            return p, c2 / d, g / d
+        return p, c2, g
+
+    @njit(**KERNEL)
     def pressure_point(rho, e, params):
         a = distension(rho, e, params)
         return p_s(a * rho, e, params[N_OWN:]) / a
 
     @njit(**KERNEL)
     def sound_speed2_point(rho, e, params):
-        return c2_s(distension(rho, e, params) * rho, e, params[N_OWN:])
+        return state_point(rho, e, params)[1]
 
     @njit(**KERNEL)
     def gruneisen_point(rho, e, params):
-        return g_s(distension(rho, e, params) * rho, e, params[N_OWN:])
+        return state_point(rho, e, params)[2]
 
     @njit(**KERNEL)
     def temperature_point(rho, e, params):
@@ -129,12 +149,6 @@ def _kernels(solid_cls) -> dict:
     def energy_point(rho, p, params):
         a = min(params[0], crush_alpha(p, params[1], params[2], params[3])) if params[0] > 1.0 else 1.0
         return e_s(a * rho, a * p, params[N_OWN:])
-
-    @njit(**KERNEL)
-    def state_point(rho, e, params):
-        a = distension(rho, e, params)
-        sp = params[N_OWN:]
-        return p_s(a * rho, e, sp) / a, c2_s(a * rho, e, sp), g_s(a * rho, e, sp)
 
     @njit(**KERNEL)
     def state_kernel(rho, e, params, p_out, c_out):
