@@ -203,7 +203,8 @@ class Mixture:
         cols = history_columns(self.eos)
         self._check_history(scene, cols)
         kind, table = material_params(self.eos)
-        self.history = np.zeros((*sim.grid.shape, len(self.eos)), order="F")
+        # (one cell's worth where no slot has a history: the kernels never read it then)
+        self.history = np.zeros(((*sim.grid.shape,) if (cols >= 0).any() else (1, 1, 1)) + (len(self.eos),), order="F")
         for m in np.flatnonzero(cols >= 0):
             self.history[..., m] = table[m, cols[m]]
         #: the kernels' ``prms`` (:mod:`shockmix.kernels.mixture`)

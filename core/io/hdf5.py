@@ -59,6 +59,7 @@ UNITS = {
     "positions": "m", "volume": "m^3", "material": "1", "phase": "1",
     "inclusions_pos": "m", "inclusions_mass": "kg", "inclusions_mat": "1", "inclusions_prod": "1", "inclusions_frac": "1",
     "inclusions_v": "m^3/kg", "inclusions_en": "J/kg", "inclusions_alive": "1",
+    "inclusions_hist": "1 (the parent EOS's history value, e.g. the distension of p_alpha; 0 without)",
 }
 
 
