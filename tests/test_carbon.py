@@ -191,6 +191,35 @@ def test_admissible_states_have_real_sound_speed(graphite, diamond):
               f"{ok.mean():.0%} of the rectangle above the cold energy; min c {c.min():.0f} m/s")
 
 
+@pytest.mark.parametrize("T", [4000.0, 6000.0, 8000.0, 10000.0])
+def test_hot_diamond_released_at_fixed_energy_reaches_zero_pressure(diamond, T):
+    """A hot diamond expanded at fixed energy (the void opening of spalled copper relaxes it so)
+    loses pressure monotonically, with c^2 > 0, and crosses p = 0 once above 0.8 rho0. With the
+    Al'tshuler Gamma extrapolated into expansion (x^10) the pressure rose again below ~0.85 rho0
+    at 6000 K (c^2 < 0) and stayed above 15 GPa at 8000 K: no zero-pressure state."""
+    rho0 = diamond.params[0]
+    e0 = float(diamond.energy_rT(rho0, T))
+    rho = np.linspace(rho0, 0.75 * rho0, 400)
+    e = np.full_like(rho, e0)
+    p, c2 = diamond.pressure(rho, e), diamond.sound_speed(rho, e) ** 2
+    assert np.all(np.diff(p) < 0.0) and np.all(c2 > 0.0)
+    crossings = np.flatnonzero(np.diff(np.sign(p)) != 0)
+    assert crossings.size == 1 and rho[crossings[0]] > 0.8 * rho0
+    print(f"\ndiamond at {T:.0f} K (e = {e0:.4g} J/kg) released at fixed energy: p = 0 at {rho[crossings[0]] / rho0:.3f} rho0, "
+          f"T there {float(diamond.temperature(rho[crossings[0]], e0)):.0f} K; p at 0.75 rho0 {p[-1] / 1e9:.1f} GPa")
+
+
+def test_gruneisen_is_continuous_at_the_reference_density(diamond):
+    """p, Gamma and T agree on both sides of rho0 (the Al'tshuler branch above, Gamma rho = const below)."""
+    rho0 = diamond.params[0]
+    rho = np.array([rho0 * (1.0 + 1e-12), rho0 * (1.0 - 1e-12)])
+    for e in (2e6, 1.2e7):
+        ee = np.full(2, e)
+        for f in (diamond.pressure, diamond.gruneisen, diamond.temperature):
+            a, b = f(rho, ee)
+            assert abs(a - b) <= 1e-9 * abs(a)
+
+
 def test_pT_inverse_outside_the_bounds_is_nan(graphite):
     rho, e = graphite.state_from_pT([1e5, 1e12], [300.0, 300.0])
     assert np.isfinite(rho[0]) and np.isnan(rho[1]) and np.isnan(e[1])

@@ -15,6 +15,8 @@ CONFIGS = {
     "jwl": ({"eos": "jwl", "preset": "tnt", "cv": 1000.0}, (1000.0, 2000.0), (3e6, 8e6)),
     "graphite": ({"eos": "graphite"}, (2300.0, 3200.0), (1e6, 5e6)),  # T 314-2972 K, p 1.2-23.5 GPa
     "diamond": ({"eos": "diamond"}, (3550.0, 4500.0), (5e6, 9e6)),  # T 742-4904 K, p 18-185 GPa
+    # in expansion, where Gamma rho = Gamma0 rho0: 0.91-0.99 rho0, T 430-6600 K, p -36...+20 GPa
+    "diamond:expanded": ({"eos": "diamond"}, (3200.0, 3480.0), (1e6, 1.2e7)),
     # CoolProp water table: compressed liquid (T 299-380 K, p 9.9-433 MPa) and superheated steam (T 510-807 K, p 0.13-1.7 MPa)
     "coolprop": ({"eos": "coolprop", "fluid": "Water"}, (1000.0, 1100.0), (1e5, 4e5)),
     "coolprop:steam": ({"eos": "coolprop", "fluid": "Water"}, (0.5, 5.0), (2.7e6, 3.2e6)),

@@ -18,9 +18,19 @@ an exact derivative of it and the two phases share one energy zero:
   F_E = cv_inf T ln(1 - e^-y), C_E = cv_inf y^2 e^y / (e^y - 1)^2.
   (The zero-point energy is volume dependent like theta but cancels from
   F_E(T) - F_E(T0), so it is left out.)
-* Gruneisen parameter, Al'tshuler form (x = rho0 / rho): Gamma = g_inf + (g0 - g_inf) x^beta,
+* Gruneisen parameter, Al'tshuler form (x = rho0 / rho) in compression (x <= 1):
+  Gamma = g_inf + (g0 - g_inf) x^beta,
   theta = theta0 x^-g_inf exp((g0 - g_inf)(1 - x^beta) / beta), i.e. dln(theta)/dln(rho) = Gamma.
-  beta = 1, g_inf = 0 is the ``Gamma rho = const`` convention.
+  beta = 1, g_inf = 0 is the ``Gamma rho = const`` convention. In expansion (x > 1) that
+  convention holds for every parameter set: Gamma = g0 x, theta = theta0 exp(g0 (1 - x))
+  (Gamma and theta continuous at rho0; d(Gamma rho)/drho, and with it c^2 of a hot state,
+  jumps there). The Al'tshuler form is a fit to compressed states (diamond's beta = 10 is from
+  Dorogokupets & Oganov's pressure calibrant); extrapolated into tension it makes Gamma grow
+  as x^10 (1.5 at 0.86 rho0, 31 at 0.6 rho0), so that a hot diamond's pressure at fixed energy
+  rises as it expands (c^2 < 0 below ~0.87 rho0 at 5600 K) and has a second, spurious
+  zero-pressure branch near 0.6 rho0: released into tension next to spalled copper, such a
+  diamond had no admissible state (docs/numerics.md, "Tension, spall and the void"). Graphite
+  (g_inf = 0, beta = 1) is the same in both branches, bit for bit.
 * ``e_f``, ``s_f``: the formation offsets. They are fixed at build time so that the
   specific enthalpy and entropy at (T0, p0 = 1e5 Pa) are the tabulated standard values
   H0 and S0 (Holland & Powell 2011: graphite H0 = 0, S0 = 5.76 J/(mol K); diamond
@@ -114,9 +124,12 @@ def _vinet(rho, prm):
 
 @njit(**NJIT)
 def _gruneisen(rho, prm):
-    """(Gamma, d(Gamma rho)/drho, theta) of the Al'tshuler form."""
+    """(Gamma, d(Gamma rho)/drho, theta): the Al'tshuler form in compression (rho >= rho0),
+    ``Gamma rho = Gamma0 rho0`` in expansion (see the module docstring)."""
     g0, ginf, beta = prm[3], prm[4], prm[5]
     x = prm[0] / rho
+    if x > 1.0:
+        return g0 * x, 0.0, prm[6] * math.exp(g0 * (1.0 - x))
     xb = x**beta
     gamma = ginf + (g0 - ginf) * xb
     dgr = gamma - beta * (g0 - ginf) * xb
@@ -186,8 +199,7 @@ def energy_point(rho, p, prm):
 
 @njit(**NJIT)
 def gruneisen_point(rho, e, prm):
-    x = prm[0] / rho
-    return prm[4] + (prm[3] - prm[4]) * x ** prm[5]
+    return _gruneisen(rho, prm)[0]
 
 
 @njit(**NJIT)
