@@ -127,38 +127,72 @@ def test_closed_box_release_on_a_small_grid():
     assert d["closure"]["failed"].sum() == 0
 
 
-def test_constituent_without_an_admissible_state_is_held_out():
-    """The axis cell of ``dupont-cylinder`` at 1200 cells, 4.0 us, as the averaging stage
-    receives it in the step at which that run stopped before the held-out constituents:
-    copper and 6.2 % by mass of diamond at 7550 K expanded to 0.862 rho0, near 18 GPa, where
-    that diamond is at its spinodal (c^2 > 0 there, < 0 a little more expanded). The
-    equilibrium leaves the diamond inadmissible; the cell is solved again with the diamond
-    held at its transported state, counted (held_out_constituents), volume and energy closed
-    exactly, the pressure the volume-weighted sum with the diamond's own."""
-    sim = shockmix.Simulation(shockmix.load_scene(separating()))
+def crafted_cell(copper, diamond, spall=True):
+    """The separating box's simulation with every interior cell set to copper and diamond at
+    (Y, phi [m^3/kg], q [J/kg]) each, averaged once; returns (sim, the statistics, n_bad)."""
+    sim = shockmix.Simulation(shockmix.load_scene(separating(spall=spall)))
     s, mix, inner = sim.state, sim.mixture, sim.grid.interior
-    cu, dia, nm = mix.names.index("copper"), mix.names.index("diamond"), len(mix.names)
-    # (Y, phi [m^3/kg], q [J/kg]) of copper and diamond, the cell's rho [kg/m^3] and e [J/kg]
-    copper, diamond = (0.9376726431401435, 0.00012443364188931082, 2138546.1557020796), (0.06232735685985564, 2.056301218832484e-05, 994209.1816839316)
-    rho, e = 6895.710705672628, 3132685.194166415
-    rho_d, e_d = diamond[0] / diamond[1], diamond[2] / diamond[0]
-    assert mix.kernels.sound_speed2(dia, rho_d, e_d, mix.prms) > 0.0 > mix.kernels.sound_speed2(dia, 0.99 * rho_d, e_d, mix.prms)
+    nm = len(mix.names)
     X = s.X[inner[0], 0, 0, :]
     X[:] = 0.0
-    for slot, (y, phi, q) in ((cu, copper), (dia, diamond)):
+    for slot, (y, phi, q) in ((mix.names.index("copper"), copper), (mix.names.index("diamond"), diamond)):
         X[:, [slot, nm + slot, 2 * nm + slot]] = [y, phi, q]
-    s.rho[inner[0], 0, 0], s.e[inner[0], 0, 0] = rho, e
+    s.rho[inner[0], 0, 0], s.e[inner[0], 0, 0] = 1.0 / (copper[1] + diamond[1]), copper[2] + diamond[2]
     mix.reset_stats()
     n_bad = mix.average(sim, s)
-    stats, cells = mix.step_stats, X.shape[0]
-    X = s.X[inner[0], 0, 0, :]
-    p, p_d = s.p[inner].ravel(), float(mix.kernels.pressure(dia, rho_d, e_d, mix.prms))
-    alpha_d = rho * diamond[1]
-    p_cu = (p - alpha_d * p_d) / (1.0 - alpha_d)
-    print(f"\ncopper + hot diamond: held out in {stats.held_out} of {cells} cells; p {p[0] / 1e9:.4f} GPa, copper {p_cu[0] / 1e9:.4f}, diamond held at {p_d / 1e9:.4f}")
+    return sim, mix.step_stats, n_bad
+
+
+def phase_state(sim, name):
+    """(rho_m, e_m, p_m, c_m^2) of constituent ``name`` in the first interior cell."""
+    mix, X = sim.mixture, sim.state.X[sim.grid.interior[0], 0, 0, :][0]
+    m, nm = mix.names.index(name), len(mix.names)
+    rho, e = X[m] / X[nm + m], X[2 * nm + m] / X[m]
+    return rho, e, mix.kernels.pressure(m, rho, e, mix.prms), mix.kernels.sound_speed2(m, rho, e, mix.prms)
+
+
+def test_hot_diamond_beside_expanding_copper_has_an_equilibrium():
+    """The axis cell of ``dupont-cylinder`` at 1200 cells, 4.0 us, as the averaging stage
+    received it in the step at which that run once stopped: copper and 6.2 % by mass of diamond
+    at 7550 K expanded to 0.862 rho0, near 18 GPa. With the Al'tshuler Grueneisen ratio
+    extrapolated into expansion that diamond was at its spinodal (no state below ~18 GPa) and
+    had to be held out; with Gamma rho = const below rho0 (the carbon EOS) the two phases reach
+    one pressure, both admissible, with nothing held out."""
+    copper, diamond = (0.9376726431401435, 0.00012443364188931082, 2138546.1557020796), (0.06232735685985564, 2.056301218832484e-05, 994209.1816839316)
+    sim, stats, n_bad = crafted_cell(copper, diamond)
+    _, _, p_cu, c2_cu = phase_state(sim, "copper")
+    rho_d, _, p_d, c2_d = phase_state(sim, "diamond")
+    p = sim.state.p[sim.grid.interior].ravel()
+    print(f"\ncopper + hot diamond: p {p[0] / 1e9:.4f} GPa, copper {p_cu / 1e9:.4f}, diamond {p_d / 1e9:.4f} at {rho_d / 3515.0:.3f} rho0")
+    assert n_bad == 0 and stats.held_out == 0 and stats.failed == 0 and stats.unconverged == 0 and stats.void_opened == 0
+    assert c2_cu > 0.0 and c2_d > 0.0 and abs(p_cu - p_d) <= 1e-8 * abs(p_d)
+    np.testing.assert_allclose(p, p_d, rtol=1e-8)
+
+
+def test_constituent_without_an_admissible_state_is_held_out():
+    """Cold diamond stretched to 0.8 rho0 (-64 GPa) holding 10 % by volume of copper at +1 GPa,
+    without a spall strength: the equilibrium, near -58 GPa, lies beyond the copper's tension
+    limit (Steinberg's tension branch reaches c^2 = 0 near -37 GPa). The cell is solved again
+    with the copper held at its transported state, counted (held_out_constituents), volume and
+    energy closed exactly, the pressure the volume-weighted sum with the copper's own."""
+    cu_eos, dia_eos = shockmix.make_eos(COPPER), shockmix.make_eos({"eos": "diamond"})
+    rho_cu, rho_d = 8930.0, 0.8 * 3515.0
+    e_cu, e_d = float(cu_eos.internal_energy(rho_cu, 1e9)), float(dia_eos.energy_rT(rho_d, 300.0))
+    m_cu, m_d = 0.1 * rho_cu, 0.9 * rho_d
+    y_cu, y_d = m_cu / (m_cu + m_d), m_d / (m_cu + m_d)
+    copper, diamond = (y_cu, y_cu / rho_cu, y_cu * e_cu), (y_d, y_d / rho_d, y_d * e_d)
+    sim, stats, n_bad = crafted_cell(copper, diamond, spall=False)
+    s, mix, inner = sim.state, sim.mixture, sim.grid.interior
+    cu, nm = mix.names.index("copper"), len(mix.names)
+    X, cells = s.X[inner[0], 0, 0, :], s.X[inner[0], 0, 0, :].shape[0]
+    rho, e = 1.0 / (copper[1] + diamond[1]), copper[2] + diamond[2]
+    p = s.p[inner].ravel()
+    rho_dd, _, p_d, c2_d = phase_state(sim, "diamond")
+    alpha_cu = rho * copper[1]
+    print(f"\ncold diamond + copper: held out in {stats.held_out} of {cells} cells; p {p[0] / 1e9:.4f} GPa, diamond {p_d / 1e9:.4f}, copper held at 1 GPa")
     assert n_bad == 0 and stats.held_out == cells and stats.failed == 0 and stats.unconverged == 0
-    assert np.all(X[:, nm + dia] == diamond[1]) and np.all(X[:, 2 * nm + dia] == diamond[2])
+    assert np.all(X[:, nm + cu] == copper[1]) and np.all(X[:, 2 * nm + cu] == copper[2])
     np.testing.assert_allclose(rho * X[:, nm:2 * nm].sum(axis=1), 1.0, rtol=1e-15)
     np.testing.assert_allclose(X[:, 2 * nm:].sum(axis=1), e, rtol=1e-15)
-    np.testing.assert_allclose(p_cu, mix.kernels.pressure(cu, copper[0] / X[0, nm + cu], X[0, 2 * nm + cu] / copper[0], mix.prms), rtol=1e-9)
-    assert np.all(p_cu < p_d) and np.all(np.isfinite(s.c[inner]))
+    np.testing.assert_allclose(p, alpha_cu * 1e9 + (1.0 - alpha_cu) * p_d, rtol=1e-9)
+    assert c2_d > 0.0 and np.all(p < 0.0) and np.all(np.isfinite(s.c[inner]))
