@@ -19,8 +19,8 @@ the step is accepted and they are counted.
 * ``closure_fallback``: mixed cells with no admissible equilibrium, solved again with the
   constituents below ``Y_FALLBACK`` as traces (:mod:`shockmix.kernels.mixture`);
 * ``held_out_constituents``: mixed cells whose equilibrium (after the fallback) left a
-  constituent inadmissible (``c^2 <= 0``: e.g. hot diamond expanded past its spinodal in the
-  axis cell of ``dupont-cylinder``), solved again with it held at its transported (or its
+  constituent inadmissible (``c^2 <= 0``: e.g. copper pulled past the end of its tension
+  branch by cold diamond stretched to -64 GPa beside it, ``tests/test_tension.py``), solved again with it held at its transported (or its
   accepted) state of positive pressure: it keeps its volume and energy and adds its own
   pressure to the cell's;
 * ``restarted_constituents``: constituents below ``Y_SMALL`` whose transported state was

@@ -26,8 +26,8 @@ an exact derivative of it and the two phases share one energy zero:
   (Gamma and theta continuous at rho0; d(Gamma rho)/drho, and with it c^2 of a hot state,
   jumps there). The Al'tshuler form is a fit to compressed states (diamond's beta = 10 is from
   Dorogokupets & Oganov's pressure calibrant); extrapolated into tension it makes Gamma grow
-  as x^10 (1.5 at 0.86 rho0, 31 at 0.6 rho0), so that a hot diamond's pressure at fixed energy
-  rises as it expands (c^2 < 0 below ~0.87 rho0 at 5600 K) and has a second, spurious
+  as x^10 (1.6 at 0.86 rho0, 37 at 0.6 rho0), so that a hot diamond's pressure at fixed energy
+  rises as it expands (below ~0.85 rho0 at 6000 K, with c^2 < 0) and has a second, spurious
   zero-pressure branch near 0.6 rho0: released into tension next to spalled copper, such a
   diamond had no admissible state (docs/numerics.md, "Tension, spall and the void"). Graphite
   (g_inf = 0, beta = 1) is the same in both branches, bit for bit.
