@@ -18,9 +18,19 @@ an exact derivative of it and the two phases share one energy zero:
   F_E = cv_inf T ln(1 - e^-y), C_E = cv_inf y^2 e^y / (e^y - 1)^2.
   (The zero-point energy is volume dependent like theta but cancels from
   F_E(T) - F_E(T0), so it is left out.)
-* Gruneisen parameter, Al'tshuler form (x = rho0 / rho): Gamma = g_inf + (g0 - g_inf) x^beta,
+* Gruneisen parameter, Al'tshuler form (x = rho0 / rho) in compression (x <= 1):
+  Gamma = g_inf + (g0 - g_inf) x^beta,
   theta = theta0 x^-g_inf exp((g0 - g_inf)(1 - x^beta) / beta), i.e. dln(theta)/dln(rho) = Gamma.
-  beta = 1, g_inf = 0 is the ``Gamma rho = const`` convention.
+  beta = 1, g_inf = 0 is the ``Gamma rho = const`` convention. In expansion (x > 1) that
+  convention holds for every parameter set: Gamma = g0 x, theta = theta0 exp(g0 (1 - x))
+  (Gamma and theta continuous at rho0; d(Gamma rho)/drho, and with it c^2 of a hot state,
+  jumps there). The Al'tshuler form is a fit to compressed states (diamond's beta = 10 is from
+  Dorogokupets & Oganov's pressure calibrant); extrapolated into tension it makes Gamma grow
+  as x^10 (1.6 at 0.86 rho0, 37 at 0.6 rho0), so that a hot diamond's pressure at fixed energy
+  rises as it expands (below ~0.85 rho0 at 6000 K, with c^2 < 0) and has a second, spurious
+  zero-pressure branch near 0.6 rho0: released into tension next to spalled copper, such a
+  diamond had no admissible state (docs/numerics.md, "Tension, spall and the void"). Graphite
+  (g_inf = 0, beta = 1) is the same in both branches, bit for bit.
 * ``e_f``, ``s_f``: the formation offsets. They are fixed at build time so that the
   specific enthalpy and entropy at (T0, p0 = 1e5 Pa) are the tabulated standard values
   H0 and S0 (Holland & Powell 2011: graphite H0 = 0, S0 = 5.76 J/(mol K); diamond
@@ -102,8 +112,8 @@ N_PARAMS = 13
 def _density_terms(rho, prm):
     """The terms that depend on density alone, from one logarithm of x = rho0/rho (X = x^(1/3),
     x^beta, x^-g_inf as exponentials of it: 4 exp and 1 log where powers cost twice as much):
-    (P_V, dP_V/drho, Phi) of the Vinet isotherm T0 and (Gamma, d(Gamma rho)/drho, theta) of the
-    Al'tshuler form."""
+    (P_V, dP_V/drho, Phi) of the Vinet isotherm T0 and (Gamma, d(Gamma rho)/drho, theta): the
+    Al'tshuler form in compression (rho >= rho0), ``Gamma rho = Gamma0 rho0`` in expansion."""
     rho0, k0, kp, g0, ginf, beta = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
     lx = math.log(rho0 / rho)
     eta = 1.5 * (kp - 1.0)
@@ -113,6 +123,9 @@ def _density_terms(rho, prm):
     p = 3.0 * k0 * (1.0 - x3) / (x3 * x3) * eu
     dp = k0 * eu / (rho * x3 * x3) * (2.0 - x3 + eta * x3 * (1.0 - x3))
     phi = 9.0 * k0 / (rho0 * eta * eta) * (1.0 - (1.0 - u) * eu)
+    if lx > 0.0:  # expansion (rho < rho0): Gamma rho = Gamma0 rho0 (see the module docstring)
+        x = rho0 / rho
+        return p, dp, phi, g0 * x, 0.0, prm[6] * math.exp(g0 * (1.0 - x))
     xb = math.exp(beta * lx)
     gamma = ginf + (g0 - ginf) * xb
     dgr = gamma - beta * (g0 - ginf) * xb
@@ -180,7 +193,8 @@ def energy_point(rho, p, prm):
 
 @njit(**NJIT)
 def gruneisen_point(rho, e, prm):
-    return prm[4] + (prm[3] - prm[4]) * math.exp(prm[5] * math.log(prm[0] / rho))  # the bits of _density_terms' Gamma
+    lx = math.log(prm[0] / rho)  # the bits of _density_terms' Gamma
+    return prm[3] * (prm[0] / rho) if lx > 0.0 else prm[4] + (prm[3] - prm[4]) * math.exp(prm[5] * lx)
 
 
 @njit(**NJIT)
