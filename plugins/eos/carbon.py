@@ -418,7 +418,7 @@ PARAMETERS = {
     "K_prime": (dict(gt=1.0), "pressure derivative of K0 (Vinet) [-]"),
     "gamma0": (dict(gt=0.0), "Gruneisen parameter at rho0 [-]"),
     "gamma_inf": (dict(ge=0.0), "Gruneisen parameter at infinite compression [-]"),
-    "beta": (dict(gt=0.0), "exponent of the Al'tshuler Gruneisen form [-]"),
+    "beta": (dict(gt=0.0), "exponent of the Al'tshuler Gruneisen form (compression; Gamma rho = Gamma0 rho0 in expansion) [-]"),
     "theta0": (dict(gt=0.0), "Einstein temperature at rho0 [K]"),
     "H0": ({}, "specific enthalpy at 298.15 K, 1e5 Pa (formation offset) [J/kg]"),
     "S0": ({}, "specific entropy at 298.15 K, 1e5 Pa [J/(kg K)]"),
