@@ -521,7 +521,7 @@ def history_kernels(H) -> dict:
     @njit(**KERNEL)
     def update_history(prms, v, en, mat, frac, hist, alive):
         cols = prms[2]
-        table = prms[1].copy()
+        table = history_table(prms)
         cp = (prms[0], table)
         for p in range(mat.size):
             m = mat[p]
