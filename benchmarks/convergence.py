@@ -31,6 +31,8 @@ ARRIVAL = 1.0e9
 PEAK_DROP = 0.8
 #: the carbon's temperature is sampled every this many steps (and at the end)
 T_EVERY = 5
+#: a long run prints its progress every this many steps
+PROGRESS_EVERY = 500
 #: a figure is converged at a resolution when the next finer one changes it by at most this
 TOLERANCE = 0.02
 #: yields are reported at these times [s]
@@ -59,19 +61,24 @@ def phase_temperatures(eos, rho, e, hist) -> np.ndarray:
     return T
 
 
-def carbon_temperature(sim) -> float:
-    """Hottest carbon [K]: the largest temperature over the inclusion particles' phases that
-    hold mass (the parent where its share is positive, the product where it is)."""
+def carbon_temperature(sim) -> tuple[float, int]:
+    """(hottest carbon [K], number of phase states without a temperature): the largest
+    temperature over the inclusion particles' phases that hold mass (the parent where its
+    share is positive, the product where it is); a state outside its EOS's temperature range
+    (NaN) is counted, not compared."""
     inc = sim.inclusions
     P, eos = inc.particles, sim.mixture.eos
-    hottest = -math.inf
+    hottest, undefined = -math.inf, 0
     for phase, held in ((0, P.frac < 1.0), (1, P.frac > 0.0)):
         slots = P.mat if phase == 0 else P.prod
         for slot in np.unique(slots[P.alive & held & (slots >= 0)]):
             pick = P.alive & held & (slots == slot)
             T = phase_temperatures(eos[slot], 1.0 / P.v[pick, phase], P.en[pick, phase], P.hist[pick])
-            hottest = max(hottest, float(np.max(T)))
-    return hottest
+            finite = np.isfinite(T)
+            undefined += int(T.size - np.count_nonzero(finite))
+            if finite.any():
+                hottest = max(hottest, float(np.max(T[finite])))
+    return hottest, undefined
 
 
 def arrival_and_peak(t: np.ndarray, p: np.ndarray) -> tuple[float, float]:
@@ -91,11 +98,17 @@ def run(scene_name: str, cells: list[int], t_end: float) -> dict:
     """One run of ``scene_name`` on ``cells`` to ``t_end``: the figures, timings and drifts."""
     scene = shockmix.load_scene(scene_name, [f"grid.cells={json.dumps(cells)}", f"run.t_end={t_end}", "output.times=[]"])
     sim = shockmix.Simulation(scene)
-    hottest = [carbon_temperature(sim)]
+    hottest = list(carbon_temperature(sim))
+
+    def sample(s):
+        T, undefined = carbon_temperature(s)
+        hottest[0], hottest[1] = max(hottest[0], T), max(hottest[1], undefined)
 
     def observe(s):
         if s.n % T_EVERY == 0:
-            hottest[0] = max(hottest[0], carbon_temperature(s))
+            sample(s)
+        if s.n % PROGRESS_EVERY == 0:
+            print(f"  step {s.n}, t = {s.t * 1e6:.4g} us, {time.perf_counter() - start:.0f} s", flush=True)
 
     meter, cpu, start, stop = LoadMeter(), time.process_time(), time.perf_counter(), None
     try:
@@ -103,7 +116,7 @@ def run(scene_name: str, cells: list[int], t_end: float) -> dict:
     except shockmix.NumericalFailure as exc:
         stop, result = str(exc), sim.result()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-    T_carbon = max(hottest[0], carbon_temperature(sim))
+    sample(sim)
     d = result.diagnostics
     t = d["time"]
     k = [probe.name for probe in scene.output.probes].index("mid-radius")
@@ -117,7 +130,7 @@ def run(scene_name: str, cells: list[int], t_end: float) -> dict:
                 abs(d["energy"][-1] - d["energy"][0] + d["boundary_flux"][-1, -1]) / d["energy"][0])
     return {
         "cells": cells, "t": float(sim.t), "steps": int(sim.n), "stop": stop, "wall": wall, "cpu": cpu, "others": meter.others(),
-        "arrival": arrival, "peak": peak, "T_carbon": T_carbon, "yield": yields, "drift": float(drift),
+        "arrival": arrival, "peak": peak, "T_carbon": hottest[0], "T_undefined": hottest[1], "yield": yields, "drift": float(drift),
     }
 
 
@@ -146,10 +159,10 @@ def study_section(key: str, runs: list[dict], sizes: list[float]) -> list[str]:
     rows = []
     for label, r in zip(labels, runs):
         rows.append([label, "x".join(map(str, r["cells"])), f"{r['t'] * 1e6:.3g}", r["steps"], "finished" if r["stop"] is None else f"**stopped**: {r['stop']}",
-                     f"{r['wall']:.0f}", f"{r['cpu']:.0f}", f"{r['others']:.1f}", f"{r['drift']:.1e}"]
+                     f"{r['wall']:.0f}", f"{r['cpu']:.0f}", f"{r['others']:.1f}", f"{r['drift']:.1e}", r.get("T_undefined", "")]
                     + [f"{r[name] * scale:.5g}" for name, _, scale in FIGURES])
     out = [f"### {STUDIES[key][0]}", "", markdown_table(
-        ["cell", "cells", "t [us]", "steps", "end", "wall [s]", "CPU [s]", "other load", "drift"] + [title for _, title, _ in FIGURES], rows), ""]
+        ["cell", "cells", "t [us]", "steps", "end", "wall [s]", "CPU [s]", "other load", "drift", "carbon states without T (most at once)"] + [title for _, title, _ in FIGURES], rows), ""]
     order_rows = []
     for name, title, scale in FIGURES:
         values = [r[name] * scale for r in runs]

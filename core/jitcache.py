@@ -20,6 +20,16 @@ longer names removed. That is not yet enough for processes compiling the same ke
 one cold cache at once (docs/numerics.md, "One cache for concurrent processes"): give
 concurrent cold runs their own ``SHOCKMIX_CACHE_DIR`` (the test workers do).
 
+Symbols of kernels compiled in different processes: numba names every compiled function
+``<module>.<qualname>$<n>`` (and its environment likewise), ``n`` from a per-process counter
+that starts at 1, and links a cached kernel's callees as weak (``linkonce_odr``) symbols.
+Two closures of one kernel factory (the same qualname) bound to different functions, compiled
+in two processes, can get the same ``n``: a third process that loads both kernels from the cache
+resolves both calls to whichever definition it loaded first, and one kernel silently runs the
+other's callee (tested). :func:`distinct_function_ids` starts the counter of each process at a
+random multiple of 2**20, so functions compiled in different processes never share a symbol
+(collision chance 2**-40 per pair of processes).
+
 Cache root: ``$SHOCKMIX_CACHE_DIR``, else ``$XDG_CACHE_HOME/shockmix``, else
 ``~/.cache/shockmix``; compiled kernels under ``numba/``, generated dispatch modules under
 ``dispatch/`` (:mod:`shockmix.specialise`), CoolProp tables under ``coolprop/``.
@@ -35,6 +45,7 @@ import importlib.metadata
 import importlib.util
 import itertools
 import os
+import secrets
 from pathlib import Path
 
 from numba.core import caching
@@ -199,9 +210,21 @@ def locked_save(self, key, data) -> None:
                     os.remove(path)
 
 
+def distinct_function_ids() -> None:
+    """Start numba's per-process function counter (the ``n`` of every symbol it compiles) at
+    a random multiple of 2**20, once per process."""
+    from numba.core.bytecode import FunctionIdentity
+
+    if not getattr(FunctionIdentity, "_shockmix_distinct", False):
+        FunctionIdentity._unique_ids = itertools.count(secrets.randbits(40) << 20)
+        FunctionIdentity._shockmix_distinct = True
+
+
 def install() -> None:
-    """Put :class:`SourceTreeLocator` first among numba's cache locators and :func:`locked_save`
-    in place of numba's index update (idempotent)."""
+    """Put :class:`SourceTreeLocator` first among numba's cache locators, :func:`locked_save`
+    in place of numba's index update, and give this process's compiled functions symbols of
+    their own (:func:`distinct_function_ids`); idempotent."""
+    distinct_function_ids()
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.60
     locators = impl._locator_classes
     if SourceTreeLocator not in locators:

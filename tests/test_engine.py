@@ -162,6 +162,83 @@ def test_an_edit_to_an_inlined_helper_recompiles(tmp_path):
     assert third["value"] == 6.0
 
 
+FACTORY = """
+import math
+from numba import njit
+
+
+def make(f):
+    @njit
+    def inner(x):
+        s = 0.0
+{body}
+        return s
+
+    return inner
+
+
+@njit(cache=True)
+def fa(x):
+    return x
+
+
+@njit(cache=True)
+def fb(x):
+    return -2.0 * x
+"""
+
+SPECIALISED = """
+import shockmix.eos  # noqa: F401 (a plugin imports the API first)
+from numba import njit
+from .factory import make, {f}
+
+inner = make({f})
+
+
+@njit(cache=True)
+def k(x):
+    return inner(x) + inner(x + 1.0) + inner(x + 2.0)
+"""
+
+LOAD = """
+import importlib, json, sys
+sys.path.insert(0, sys.argv[1])
+out = {}
+for name in sys.argv[2:]:
+    k = importlib.import_module("fakefactory." + name).k
+    out[name] = [k(0.5), sum(k.stats.cache_hits.values())]
+print(json.dumps(out))
+"""
+
+
+def test_kernels_compiled_in_different_processes_keep_their_own_callees(tmp_path):
+    """Two kernels call closures of one factory bound to different functions (as the
+    generated dispatch modules do) and are compiled in two processes; a third process loads
+    both from the cache and each still runs its own closure. With numba's counter starting at
+    1 in every process both closures got the same symbol, and the third process ran the
+    first one's closure in both kernels."""
+    pkg = tmp_path / "site" / "fakefactory"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    # a callee too large for LLVM to inline: the kernels call it by its symbol
+    body = "\n".join(f"        s += math.sin(f(x + {i}.0) * s + 0.5) / (1.0 + math.exp(-s * {i}.25))" for i in range(60))
+    (pkg / "factory.py").write_text(FACTORY.format(body=body))
+    for name, f in (("a", "fa"), ("b", "fb")):
+        (pkg / f"{name}.py").write_text(SPECIALISED.format(f=f))
+    info = tmp_path / "site" / "fakefactory-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fakefactory\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[shockmix]\nfakefactory = fakefactory\n")
+    env = dict(os.environ, SHOCKMIX_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(tmp_path / "site"))
+    code = "import shockmix.kernels\n" + textwrap.dedent(LOAD)  # installs shockmix's cache handling
+    run = lambda *names: json.loads(subprocess.run([sys.executable, "-c", code, str(tmp_path / "site"), *names], env=env, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])  # noqa: E731
+    first, second, both = run("a"), run("b"), run("a", "b")
+    print(f"\ncompiled alone: {first} {second}; loaded together: {both}")
+    assert first["a"][1] == 0 and second["b"][1] == 0 and both["a"][1] == both["b"][1] == 1
+    assert first["a"][0] != second["b"][0]
+    assert both["a"][0] == first["a"][0] and both["b"][0] == second["b"][0]
+
+
 def test_1d_2d_and_mixture_fields_share_one_layout():
     """The cell kernels run a 1D, a 2D and a 1D multi-material scene with every cell field
     typed Fortran-ordered: numba would type a 1D grid's (n, 1, 1) fields 'C' and compile,
