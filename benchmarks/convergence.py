@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 import shockmix
+from shockmix.signals import stop_between_steps
 
 from .common import LoadMeter, begin, markdown_table, parse_args, write_report
 
@@ -109,12 +110,16 @@ def run(scene_name: str, cells: list[int], t_end: float) -> dict:
             sample(s)
         if s.n % PROGRESS_EVERY == 0:
             print(f"  step {s.n}, t = {s.t * 1e6:.4g} us, {time.perf_counter() - start:.0f} s", flush=True)
+        request.check()
 
     meter, cpu, start, stop = LoadMeter(), time.process_time(), time.perf_counter(), None
-    try:
-        result = sim.run(observe)
-    except shockmix.NumericalFailure as exc:
-        stop, result = str(exc), sim.result()
+    with stop_between_steps() as request:  # SIGINT/SIGTERM: the figures of the run so far
+        try:
+            result = sim.run(observe)
+        except shockmix.NumericalFailure as exc:
+            stop, result = str(exc), sim.result()
+        except KeyboardInterrupt as exc:
+            stop, result = f"interrupted by {exc} at t = {sim.t * 1e6:.4g} us", sim.result()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     sample(sim)
     d = result.diagnostics
