@@ -35,6 +35,7 @@ import importlib.metadata
 import importlib.util
 import itertools
 import os
+import tempfile
 from pathlib import Path
 
 from numba.core import caching
@@ -149,11 +150,20 @@ class SourceTreeLocator(caching._CacheLocator):
         if not (os.path.exists(py_file) and _covered(py_file)):
             return None
         self = cls(py_func, py_file)
-        try:
-            self.ensure_cache_path()
-        except OSError:
-            return None  # unwritable: numba's own locators decide
-        return self
+        return self if _writable(self._path) else None  # unwritable: numba's own locators decide
+
+
+@functools.cache
+def _writable(path: str) -> bool:
+    """numba's ``ensure_cache_path`` for the directory ``path`` (made if missing, a file
+    created in it), once per directory and process: a scene's plugins decorate some 300
+    kernels that share a few directories."""
+    try:
+        os.makedirs(path, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+    except OSError:
+        return False
+    return True
 
 
 @contextlib.contextmanager

@@ -365,31 +365,34 @@ class Simulation:
             if hasattr(stage, "refresh"):
                 stage.refresh(self, s)
 
-    def diagnostics_extras(self) -> dict:
-        """Per-step diagnostics besides the totals, for the run file: ``probes`` (steps x probes
-        x :data:`PROBE_FIELDS`) with ``output.probes``; in multi-material scenes
-        ``constituent_mass`` (steps x M), ``closure`` (steps x the :data:`~shockmix.mixture.STAT_KEYS`)
-        and ``initial_constituents``; with inclusions ``inclusions`` (particle count) and
+    def diagnostics_rows(self, start: int = 0) -> dict:
+        """The per-step datasets of the run file's ``/diagnostics`` (one row per accepted
+        step, rows ``start`` on): ``time``, ``dt``, ``mass``, ``momentum`` (steps x axes),
+        ``energy``, ``boundary_flux``; ``probes`` (steps x probes x :data:`PROBE_FIELDS`)
+        with ``output.probes``; ``anomalies`` (steps x kinds); in multi-material scenes
+        ``constituent_mass`` (steps x M) and ``closure`` (steps x the
+        :data:`~shockmix.mixture.STAT_KEYS`); with inclusions ``inclusions`` (particle count),
         ``converted`` and ``reverted`` (mass converted by phase transitions and back-converted
-        [kg]) per step."""
+        [kg])."""
         d = self.diagnostics
-        out = {}
+        totals = np.array(d.totals[start:], dtype=float).reshape(-1, d.initial.size)
+        out = {
+            "time": np.array(d.time[start:], dtype=float), "dt": np.array(d.dt[start:], dtype=float),
+            "mass": totals[:, 0], "momentum": totals[:, 1:-1], "energy": totals[:, -1],
+            "boundary_flux": np.array(d.boundary_flux[start:], dtype=float).reshape(-1, d.initial.size),
+        }
         if len(self.probe_cells):
-            out["probes"] = np.array(d.probes, dtype=float).reshape(-1, len(self.probe_cells), len(PROBE_FIELDS))
+            out["probes"] = np.array(d.probes[start:], dtype=float).reshape(-1, len(self.probe_cells), len(PROBE_FIELDS))
         if d.anomaly_names:
-            out["anomalies"] = np.array(d.anomalies, dtype=np.int64).reshape(-1, len(d.anomaly_names))
+            out["anomalies"] = np.array(d.anomalies[start:], dtype=np.int64).reshape(-1, len(d.anomaly_names))
         if self.mixture is None:
             return out
-        nm = self.mixture.nm
-        out.update(
-            constituent_mass=np.array(d.constituent_mass, dtype=float).reshape(-1, nm),
-            closure=np.array(d.closure, dtype=float).reshape(-1, len(STAT_KEYS)),
-            initial_constituents=np.asarray(d.initial_constituents, dtype=float),
-        )
+        out["constituent_mass"] = np.array(d.constituent_mass[start:], dtype=float).reshape(-1, self.mixture.nm)
+        out["closure"] = np.array(d.closure[start:], dtype=float).reshape(-1, len(STAT_KEYS))
         if self.inclusions is not None:
-            out["inclusions"] = np.array(d.inclusions, dtype=np.int64)
-            out["converted"] = np.array(d.converted, dtype=float)
-            out["reverted"] = np.array(d.reverted, dtype=float)
+            out["inclusions"] = np.array(d.inclusions[start:], dtype=np.int64)
+            out["converted"] = np.array(d.converted[start:], dtype=float)
+            out["reverted"] = np.array(d.reverted[start:], dtype=float)
         return out
 
     def checkpoint_extras(self) -> dict:

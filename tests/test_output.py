@@ -48,6 +48,29 @@ def test_resume_is_bit_for_bit(tmp_path):
         assert np.array_equal(a["diagnostics"]["energy"][...], b["diagnostics"]["energy"][...])
 
 
+def test_diagnostics_grow_and_resume_cuts_rows_past_the_checkpoint(tmp_path):
+    """The per-step diagnostics are appended at each snapshot, not rewritten; rows a run
+    killed in mid-write appended past its checkpoint are cut back by --resume, which then
+    ends bit for bit equal to the uninterrupted run."""
+    sets = [a for s in ("grid.cells=[120]", "output.times=[0.05, 0.1]") for a in ("--set", s)]
+    whole, part = tmp_path / "whole.h5", tmp_path / "part.h5"
+    assert main(["run", "sod", "-o", str(whole), *sets]) == 0
+    assert main(["run", "sod", "-o", str(part), "--set", "run.max_steps=77", *sets]) == 0
+    with h5py.File(part, "a") as h5:
+        diag, steps = h5["diagnostics"], h5["checkpoint"].attrs["step"]
+        assert diag["time"].maxshape == (None,) and diag["time"].shape == (steps,) == (77,)
+        for ds in diag.values():  # the rows of steps after the checkpoint, as a killed run appends them
+            if ds.maxshape[0] is None:
+                ds.resize(steps + 5, axis=0)
+                ds[steps:] = ds[steps - 5 : steps]
+    assert main(["run", "sod", "-o", str(part), "--resume", *sets]) == 0
+    with h5py.File(whole) as a, h5py.File(part) as b:
+        assert sorted(a["diagnostics"]) == sorted(b["diagnostics"])
+        for key in a["diagnostics"]:
+            assert np.array_equal(a["diagnostics"][key][...], b["diagnostics"][key][...]), key
+        assert len(b["diagnostics"]["time"]) == b["checkpoint"].attrs["step"]
+
+
 def test_resume_refuses_another_scene(tmp_path, capsys):
     out = tmp_path / "run.h5"
     assert main(["run", "sod", "-o", str(out), "--set", "run.max_steps=5"]) == 0

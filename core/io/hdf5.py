@@ -27,8 +27,11 @@ quantities are per radian (steradian in spherical grids) in curvilinear grids).
 
 ``0000`` is the initial state and the last snapshot the final one. Each snapshot is
 flushed to disk with its checkpoint (a run killed between snapshots leaves a readable
-file holding every snapshot so far, resumable with ``--resume``). Next to ``run.h5`` an
-XDMF file ``run.xdmf``, rewritten after each snapshot, lets ParaView open the snapshots.
+file holding every snapshot so far, resumable with ``--resume``). The per-step datasets
+of ``/diagnostics`` are chunked and grow by the steps since the previous snapshot (they
+are not rewritten); a run killed in mid-write may leave them longer than the checkpoint's
+step count, and ``--resume`` cuts them back. Next to ``run.h5`` an XDMF file
+``run.xdmf``, rewritten after each snapshot, lets ParaView open the snapshots.
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ from ..metadata import version
 from ..simulation import PROBE_FIELDS
 from ..summary import summarize, unit_of
 from .checks import check_output_path, check_resumable
-from .xdmf import node_coordinates, snapshot_xml, write_xdmf
+from .xdmf import node_coordinates, snapshot_fields, snapshot_xml, write_xdmf
 
 
 #: unit of every dataset the run file holds, by name (the part before "/" for per-material
@@ -68,11 +71,68 @@ def units_of(name: str) -> str:
     return UNITS.get(name.partition("/")[0], "unspecified")
 
 
-def put(group, name: str, data, units: str | None = None):
-    """Create dataset ``name`` in ``group`` with its ``units`` attribute."""
-    ds = group.create_dataset(name, data=data)
-    ds.attrs["units"] = units or units_of(name)
-    return ds
+#: what ``h5py``'s ``create_dataset`` and ``attrs[...] = str`` use (intermediate groups, UTF-8
+#: names, no modification times; a variable-length UTF-8 string), set up once: :func:`put`
+#: calls the low-level API, at half the cost per dataset (about 1300 datasets per run of
+#: the flagship scene)
+_LCPL = h5py.h5p.create(h5py.h5p.LINK_CREATE)
+_LCPL.set_create_intermediate_group(True)
+_LCPL.set_char_encoding(h5py.h5t.CSET_UTF8)
+_STRING = h5py.h5t.py_create(h5py.string_dtype(), logical=True)
+_SCALAR = h5py.h5s.create(h5py.h5s.SCALAR)
+#: rows per chunk of the growing diagnostics datasets
+DIAGNOSTICS_CHUNK = 1024
+
+
+def _dcpl(chunks=None):
+    dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+    dcpl.set_obj_track_times(False)
+    if chunks is not None:
+        dcpl.set_chunk(chunks)
+    return dcpl
+
+
+_CONTIGUOUS = _dcpl()
+
+
+def put(group, name: str, data, units: str | None = None, *, growing: bool = False) -> None:
+    """Create dataset ``name`` in ``group`` with its ``units`` attribute; ``growing``: chunked
+    and unlimited along the first axis (:func:`append`)."""
+    data = np.asarray(data, order="C")
+    if growing:
+        space = h5py.h5s.create_simple(data.shape, (h5py.h5s.UNLIMITED, *data.shape[1:]))
+        dcpl = _dcpl((DIAGNOSTICS_CHUNK, *data.shape[1:]))
+    else:
+        space, dcpl = (h5py.h5s.create_simple(data.shape) if data.ndim else _SCALAR), _CONTIGUOUS
+    ds = h5py.h5d.create(group.id, name.encode(), h5py.h5t.py_create(data.dtype, logical=True), space, dcpl=dcpl, lcpl=_LCPL)
+    if data.size:
+        ds.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
+    set_attrs(ds, units=units or units_of(name))
+
+
+def set_attrs(obj, **values) -> None:
+    """Create the attributes ``values`` of the new object ``obj`` (an h5py object or its id)
+    as ``obj.attrs.update(values)`` would (a ``str`` as a variable-length UTF-8 string),
+    through the low-level API."""
+    oid = obj.id if isinstance(obj, h5py.HLObject) else obj
+    for key, value in values.items():
+        if isinstance(value, str):
+            tid, data = _STRING, np.array(value, dtype=h5py.string_dtype())
+        else:
+            data = np.asarray(value, order="C")
+            tid = h5py.h5t.py_create(data.dtype, logical=True)
+        h5py.h5a.create(oid, key.encode(), tid, h5py.h5s.create_simple(data.shape) if data.ndim else _SCALAR).write(data)
+
+
+def append(dsid, rows) -> None:
+    """Append ``rows`` to the growing dataset ``dsid`` (low-level id; :func:`put` with ``growing``)."""
+    rows = np.asarray(rows, order="C")
+    if len(rows):
+        n = dsid.shape[0]
+        dsid.set_extent((n + len(rows), *rows.shape[1:]))
+        space = dsid.get_space()
+        space.select_hyperslab((n, *(0,) * (rows.ndim - 1)), rows.shape)
+        dsid.write(h5py.h5s.create_simple(rows.shape), space, rows)
 
 
 def write_summary(h5, summary: dict) -> None:
@@ -104,7 +164,10 @@ class RunFile:
     def __init__(self, path: Path, h5: h5py.File, fields, precision):
         self.path, self.h5, self.fields, self.dtype = path, h5, list(fields), np.dtype(precision)
         #: the XDMF ``<Grid>`` of each snapshot in the file
-        self.xdmf_grids = [snapshot_xml(path.name, group) for group in h5["snapshots"].values()]
+        self.nodes = h5["grid/nodes"].shape
+        self.xdmf_grids = [snapshot_xml(path.name, name, group.attrs["time"], snapshot_fields(group), self.nodes) for name, group in h5["snapshots"].items()]
+        #: rows of the per-step diagnostics in the file, and their datasets (low-level ids, by name)
+        self.rows, self.diagnostics = 0, None
 
     @classmethod
     def create(cls, path, sim, *, force: bool = False) -> "RunFile":
@@ -138,6 +201,10 @@ class RunFile:
             if name + NEW in h5:
                 del h5[name + NEW]
         ck = h5["checkpoint"]
+        steps = int(ck.attrs["step"])
+        for ds in h5["diagnostics"].values():  # rows a run killed in mid-write appended past its checkpoint
+            if ds.maxshape and ds.maxshape[0] is None and ds.shape[0] > steps:
+                ds.resize(steps, axis=0)
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
         sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
         if "peaks" in ck.attrs:
@@ -145,10 +212,13 @@ class RunFile:
             sim.wall = float(ck.attrs["wall"])
         if "nodes" not in h5["grid"]:  # a file written before the XDMF sidecar used node coordinates
             put(h5["grid"], "nodes", node_coordinates(sim.grid), "m")
-        run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
         for name in list(h5["snapshots"]):
             if int(name) >= int(ck.attrs["snapshot"]):
                 del h5["snapshots"][name]
+        run = cls(path, h5, sim.scene.output.fields, sim.scene.output.precision)
+        run._write_diagnostics(sim, DIAGNOSTICS + NEW)  # growing datasets (a file written before they grew holds fixed ones)
+        run._replace(DIAGNOSTICS)
+        run.rows = len(sim.diagnostics.time)
         return run
 
     @property
@@ -158,47 +228,68 @@ class RunFile:
     def write_snapshot(self, sim) -> None:
         """Append a snapshot of the accepted state, replace the checkpoint, flush, and
         rewrite the XDMF sidecar: a killed run leaves every snapshot written so far."""
-        group = self.h5["snapshots"].create_group(f"{self.n_snapshots:04d}")
+        name = f"{self.n_snapshots:04d}"
+        group = self.h5["snapshots"].create_group(name)
         totals = sim.totals()
-        group.attrs.update(time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
-        for name in sim.field_names(self.fields):  # "alpha" -> alpha/<material> per constituent
-            put(group, name, sim.field(name).astype(self.dtype))
+        set_attrs(group, time=sim.t, step=sim.n, mass=totals[0], momentum=totals[1:-1], energy=totals[-1])
+        fields = []
+        for field in sim.field_names(self.fields):  # "alpha" -> alpha/<material> per constituent
+            data = sim.field(field).astype(self.dtype)
+            put(group, field, data)
+            fields.append((field, data.shape, data.dtype.itemsize))
         if sim.inclusions is not None:
             inc = group.create_group("inclusions")
-            for name, data in sim.inclusions.snapshot().items():
-                put(inc, name, data)
+            for key, data in sim.inclusions.snapshot().items():
+                put(inc, key, data)
             inc.attrs["materials"] = json.dumps(sim.mixture.names)
         self.write_checkpoint(sim)
-        self.xdmf_grids.append(snapshot_xml(self.path.name, group))
+        fields.sort(key=lambda f: [part.encode() for part in f[0].split("/")])  # HDF5's order, as snapshot_fields reads them
+        self.xdmf_grids.append(snapshot_xml(self.path.name, name, sim.t, fields, self.nodes))
         write_xdmf(self.path, self.xdmf_grids)
 
     def write_checkpoint(self, sim) -> None:
-        """Replace /checkpoint and /diagnostics with the current state: written beside the
-        previous ones (``<name>.new``) and flushed, then moved into place and flushed again,
-        so that the file on disk holds a complete checkpoint at every moment (space freed
-        by the previous one is reused only after the flush that stops referencing it)."""
+        """Append the steps since the previous checkpoint to /diagnostics and replace
+        /checkpoint with the current state: written beside the previous one
+        (``checkpoint.new``) and flushed, then moved into place and flushed again, so that
+        the file on disk holds a complete checkpoint at every moment (space freed by the
+        previous one is reused only after the flush that stops referencing it), and
+        diagnostics at least as far as it (:meth:`resume` cuts them back to it)."""
+        if self.diagnostics is None:
+            self._write_diagnostics(sim, DIAGNOSTICS)
+        else:
+            for key, rows in sim.diagnostics_rows(self.rows).items():
+                append(self.diagnostics[key], rows)
+            self.h5[DIAGNOSTICS].attrs["rejected"] = sim.diagnostics.rejected
+        self.rows = len(sim.diagnostics.time)
         ck = self.h5.create_group(CHECKPOINT + NEW)
         s, inner = sim.state, sim.grid.interior
         for key, value in {"rho": s.rho[inner], "W": np.moveaxis(s.W[(*inner, slice(None))], -1, 0), "E": s.E[inner], **sim.checkpoint_extras()}.items():
             put(ck, key, value)
-        ck.attrs.update(time=sim.t, step=sim.n, snapshot=self.n_snapshots, peaks=json.dumps(sim.peaks.state()), wall=sim.wall)
-        diag = self.h5.create_group(DIAGNOSTICS + NEW)
-        d = sim.diagnostics.as_dict()
-        for key in ("time", "dt", "mass", "momentum", "energy", "boundary_flux"):
-            put(diag, key, d[key])
-        for key, value in sim.diagnostics_extras().items():
-            put(diag, key, value)
+        set_attrs(ck, time=sim.t, step=sim.n, snapshot=self.n_snapshots, peaks=json.dumps(sim.peaks.state()), wall=sim.wall)
+        self.h5.flush()
+        self._replace(CHECKPOINT)
+
+    def _replace(self, name: str) -> None:
+        """Move ``<name>.new`` over ``name`` and flush."""
+        if name in self.h5:
+            del self.h5[name]
+        self.h5.move(name + NEW, name)
+        self.h5.flush()
+
+    def _write_diagnostics(self, sim, name: str) -> None:
+        """Create group ``name`` holding the whole diagnostics of ``sim`` (per-step datasets growing)."""
+        diag = self.h5.create_group(name)
+        rows = sim.diagnostics_rows()
+        for key, value in rows.items():
+            put(diag, key, value, growing=True)
+        self.diagnostics = {key: diag[key].id for key in rows}
+        if sim.mixture is not None:
+            put(diag, "initial_constituents", np.asarray(sim.diagnostics.initial_constituents, dtype=float))
         if "anomalies" in diag:
             diag["anomalies"].attrs["names"] = json.dumps(list(sim.anomalies.names))
         if "probes" in diag:
             diag["probes"].attrs.update(names=json.dumps([p.name for p in sim.scene.output.probes]), fields=json.dumps(list(PROBE_FIELDS)))
-        diag.attrs.update(rejected=d["rejected"], initial=sim.diagnostics.initial)
-        self.h5.flush()
-        for name in (CHECKPOINT, DIAGNOSTICS):
-            if name in self.h5:
-                del self.h5[name]
-            self.h5.move(name + NEW, name)
-        self.h5.flush()
+        diag.attrs.update(rejected=sim.diagnostics.rejected, initial=sim.diagnostics.initial)
 
     def close(self, sim) -> None:
         write_summary(self.h5, summarize(sim, sim.diagnostics.as_dict()))

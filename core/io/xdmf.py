@@ -27,38 +27,39 @@ def node_coordinates(grid) -> np.ndarray:
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
 
 
-def _fields(group, prefix=""):
-    """(path, dataset) of every field dataset of a snapshot, nested groups (alpha/<material>) included."""
+def snapshot_fields(group, prefix=""):
+    """(path, shape, itemsize) of every field dataset of the snapshot ``group`` of a run
+    file, nested groups (alpha/<material>) included."""
     for key, item in group.items():
         if key == "inclusions":
             continue
         if hasattr(item, "dtype"):
-            yield prefix + key, item
+            yield prefix + key, item.shape, item.dtype.itemsize
         else:
-            yield from _fields(item, f"{prefix}{key}/")
+            yield from snapshot_fields(item, f"{prefix}{key}/")
 
 
 def _dims(shape) -> str:
     return " ".join(str(n) for n in shape)
 
 
-def snapshot_xml(h5name: str, group) -> str:
-    """The ``<Grid>`` element of the snapshot ``group`` of the run file named ``h5name``
-    (whose ``/grid/nodes`` holds :func:`node_coordinates`)."""
-    name, nodes = group.name.rpartition("/")[2], group.file["grid/nodes"]
+def snapshot_xml(h5name: str, name: str, time: float, fields, nodes: tuple) -> str:
+    """The ``<Grid>`` element of snapshot ``name`` at ``time`` [s] of the run file named
+    ``h5name``, whose ``/grid/nodes`` (:func:`node_coordinates`) is shaped ``nodes``:
+    ``fields`` are the snapshot's datasets as (path, shape, itemsize) (:func:`snapshot_fields`)."""
     attributes = "".join(
         f'    <Attribute Name="{field}" AttributeType="Scalar" Center="Cell">\n'
-        f'     <DataItem Dimensions="{_dims(data.shape)}" NumberType="Float" Precision="{data.dtype.itemsize}" '
+        f'     <DataItem Dimensions="{_dims(shape)}" NumberType="Float" Precision="{itemsize}" '
         f'Format="HDF">{h5name}:/snapshots/{name}/{field}</DataItem>\n    </Attribute>\n'
-        for field, data in _fields(group)
+        for field, shape, itemsize in fields
     )
-    geometry = "XY" if nodes.shape[-1] == 2 else "XYZ"
+    geometry = "XY" if nodes[-1] == 2 else "XYZ"
     return (
         f'   <Grid Name="{name}" GridType="Uniform">\n'
-        f'    <Time Value="{float(group.attrs["time"])!r}"/>\n'
-        f'    <Topology TopologyType="{nodes.ndim - 1}DSMesh" Dimensions="{_dims(nodes.shape[:-1])}"/>\n'
+        f'    <Time Value="{float(time)!r}"/>\n'
+        f'    <Topology TopologyType="{len(nodes) - 1}DSMesh" Dimensions="{_dims(nodes[:-1])}"/>\n'
         f'    <Geometry GeometryType="{geometry}">\n'
-        f'     <DataItem Dimensions="{_dims(nodes.shape)}" NumberType="Float" Precision="8" Format="HDF">{h5name}:/grid/nodes</DataItem>\n'
+        f'     <DataItem Dimensions="{_dims(nodes)}" NumberType="Float" Precision="8" Format="HDF">{h5name}:/grid/nodes</DataItem>\n'
         f"    </Geometry>\n{attributes}   </Grid>\n"
     )
 
