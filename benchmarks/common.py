@@ -37,11 +37,14 @@ REPORTS = (
 
 
 # ------------------------------------------------------------------ arguments
-def parse_args(description: str, argv=None) -> argparse.Namespace:
-    """The flags every benchmark takes: ``--quick`` (small smoke run) and ``--out``."""
+def parse_args(description: str, argv=None, extra: Callable[[argparse.ArgumentParser], None] | None = None) -> argparse.Namespace:
+    """The flags every benchmark takes: ``--quick`` (small smoke run) and ``--out``; ``extra``
+    adds a benchmark's own."""
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--quick", action="store_true", help="small problems and few repeats: a smoke run of a minute or so")
     ap.add_argument("--out", type=Path, default=DOCS, help=f"report folder (default {DOCS.relative_to(ROOT)})")
+    if extra is not None:
+        extra(ap)
     return ap.parse_args(argv)
 
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .io.hdf5 import RunFile
 from .signals import stop_between_steps
 from .simulation import Result, Simulation
 
@@ -17,6 +16,8 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
     called after each accepted step."""
     run_file = None
     if path is not None:
+        from .io.hdf5 import RunFile  # h5py only where there is a file to write
+
         run_file = RunFile.resume(path, sim) if resume else RunFile.create(path, sim, force=force)
     last_written = None if resume else sim.n
     # False when a second signal cut a write short: the file keeps its last snapshot. A step
