@@ -29,7 +29,7 @@ REPORTS = (
     ("work_precision", "Work-precision",
      "L1(rho) against the exact solution versus wall time, shockmix order 1/2 beside pyro2 and PyClaw (where "
      "installed): Sod N = 100 ... 3200, Sedov 2D N = 50 ... 200"),
-    ("startup", "Start-up", "time to first step and total wall of `shockmix run sod`, cold and warm numba cache"),
+    ("startup", "Start-up", "time to first step of every built-in scene and wall of the README's first command (with its output share) in a second process; `shockmix run sod`, cold and warm kernel cache"),
     ("stage_cost", "Stage cost", "ms per step of single-material, multi-material and inclusion scenes, and per stage"),
     ("heterogeneous", "Heterogeneous overhead",
      "ms per step of the flagships and a two-gas scene against a single-material scene on the same grid; stages, threads, start-up"),
