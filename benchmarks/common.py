@@ -29,7 +29,7 @@ REPORTS = (
     ("work_precision", "Work-precision",
      "L1(rho) against the exact solution versus wall time, shockmix order 1/2 beside pyro2 and PyClaw (where "
      "installed): Sod N = 100 ... 3200, Sedov 2D N = 50 ... 200"),
-    ("startup", "Start-up", "time to first step and total wall of `shockmix run sod`, cold and warm numba cache"),
+    ("startup", "Start-up", "time to first step of every built-in scene and wall of the README's first command (with its output share) in a second process; `shockmix run sod`, cold and warm kernel cache"),
     ("stage_cost", "Stage cost", "ms per step of single-material, multi-material and inclusion scenes, and per stage"),
     ("heterogeneous", "Heterogeneous overhead",
      "ms per step of the flagships and a two-gas scene against a single-material scene on the same grid; stages, threads, start-up"),
@@ -37,11 +37,14 @@ REPORTS = (
 
 
 # ------------------------------------------------------------------ arguments
-def parse_args(description: str, argv=None) -> argparse.Namespace:
-    """The flags every benchmark takes: ``--quick`` (small smoke run) and ``--out``."""
+def parse_args(description: str, argv=None, extra: Callable[[argparse.ArgumentParser], None] | None = None) -> argparse.Namespace:
+    """The flags every benchmark takes: ``--quick`` (small smoke run) and ``--out``; ``extra``
+    adds a benchmark's own."""
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--quick", action="store_true", help="small problems and few repeats: a smoke run of a minute or so")
     ap.add_argument("--out", type=Path, default=DOCS, help=f"report folder (default {DOCS.relative_to(ROOT)})")
+    if extra is not None:
+        extra(ap)
     return ap.parse_args(argv)
 
 
