@@ -156,6 +156,15 @@ def converged_at(values: list[float], labels: list[str]) -> str:
     return "not yet"
 
 
+#: how the report's columns are measured
+REPORT_NOTES = (
+    f"Arrival: the first pressure above {ARRIVAL / 1e9:g} GPa at the mid-radius probe; first peak: its first maximum after which the",
+    f"pressure falls below {PEAK_DROP:g} of it; carbon T: the hottest inclusion phase holding mass, sampled every {T_EVERY} steps;",
+    "carbon states without T: the most phase states at one sample outside their EOS's temperature range (not compared).",
+    "Drift: the largest of the relative mass and energy residuals at the end, the boundary outflow accounted for. Wall and CPU",
+    "time of the stepping on one process (a process's first run includes compiling the step's kernels); other load: mean",
+    "load of other processes [cores].",
+)
 FIGURES = (("arrival", "arrival at mid-radius [us]", 1e6), ("peak", "first peak p at mid-radius [GPa]", 1e-9), ("T_carbon", "peak carbon T [K]", 1.0))
 
 
@@ -191,11 +200,7 @@ def main(argv=None) -> str:
     known, rest = extra.parse_known_args(argv)
     args = parse_args(__doc__.splitlines()[0], rest)
     machine = begin(args.quick)
-    body = [__doc__.split("\n\n")[0].strip(), "",
-            f"Arrival: the first pressure above {ARRIVAL / 1e9:g} GPa at the mid-radius probe; first peak: its first maximum after which the",
-            f"pressure falls below {PEAK_DROP:g} of it; carbon T: the hottest inclusion phase holding mass, sampled every {T_EVERY} steps.",
-            "Drift: the largest of the relative mass and energy residuals at the end, the boundary outflow accounted for. Wall and CPU",
-            "time of the stepping on one process (kernels compiled before); other load: mean load of other processes [cores].", ""]
+    body = [__doc__.split("\n\n")[0].strip(), "", *REPORT_NOTES, ""]
     done, summary = [], []
     for key in ([known.only] if known.only else list(STUDIES)):
         name, grids, sizes, t_end, t_quick = STUDIES[key]
