@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import shockmix
-from shockmix.validation.stress import noh_band, noh_scene
+from shockmix.validation.stress import CONVERGING_SHOCK_NUMERICS, noh_band, noh_scene
 
 #: geometry -> lowest relative density error at 100 cells, (from the 3rd cell off the centre,
 #: from the centre cell), both up to 3 cells behind the exact shock; measured -0.040, -0.375
@@ -35,6 +35,24 @@ def test_noh_density_against_the_exact_solution(geometry):
     assert lo_band <= band.min() and band.max() <= 0.01
     assert every.min() >= lo_every
     assert e_min > 0.0  # e > 0 is T > 0 for the ideal gas: no cell of any step below 0 K
+
+
+@pytest.mark.parametrize("geometry", sorted(NOH_100))
+def test_noh_within_5_percent_at_200_cells_with_the_converging_shock_numerics(geometry):
+    """Order 2, heat flux h = 0.5, linear viscosity a = 0.05 (``CONVERGING_SHOCK_NUMERICS``):
+    the acceptance band of issue 15, |rho / 4^nu - 1| <= 5 % from the 3rd cell to 3 cells behind
+    the shock at 200 cells; measured [-0.014, +0.014], [-0.021, +0.019], [-0.044, -0.001]
+    (planar, cylindrical, spherical), from the centre cell -0.014, -0.021, -0.059."""
+    scene = noh_scene(geometry, cells=200) | {"numerics": CONVERGING_SHOCK_NUMERICS}
+    sim = shockmix.Simulation(shockmix.load_scene(scene))
+    e_min = lowest(sim, "e")
+    _, band = noh_band(sim)
+    _, every = noh_band(sim, centre=0)
+    print(f"Noh {geometry}, 200 cells, order 2 + h 0.5 + a 0.05, {sim.n} steps: rho / 4^nu - 1 in [{band.min():+.3f}, {band.max():+.3f}] "
+          f"from the 3rd cell, lowest {every.min():+.3f} from the centre; lowest e over the run {e_min:.3g}")
+    assert np.abs(band).max() <= 0.05
+    assert every.min() >= -0.07
+    assert e_min > 0.0
 
 
 def test_copper_cylinder_implosion_stays_above_0_kelvin():

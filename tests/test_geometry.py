@@ -15,6 +15,7 @@ from shockmix import SceneError, load_scene
 from shockmix.exact import sedov_shock_radius
 from shockmix.grid import Grid
 from shockmix.simulation import Simulation
+from shockmix.validation.stress import CONVERGING_SHOCK_NUMERICS
 
 GAS = {"gas": {"eos": "ideal_gas", "gamma": 1.4}}
 #: Toro's cylindrical explosion (Toro, "Riemann Solvers and Numerical Methods", 3rd ed., Sect. 17.1.1)
@@ -169,8 +170,10 @@ def closed_cylinder_2d(order, z=("reflective", "reflective")):
         closed_cylinder_1d(1), closed_cylinder_1d(2), closed_cylinder_2d(1), closed_cylinder_2d(2, ("periodic", "periodic")),
         # default numerics: viscosity and the artificial heat flux (curvilinear grids)
         closed_cylinder_1d(1, numerics={}), closed_cylinder_1d(1, "spherical", {}), closed_cylinder_1d(2, "spherical"),
+        # order 2 with the heat flux and a = 0.05 ("Converging shocks")
+        closed_cylinder_1d(2, "spherical", CONVERGING_SHOCK_NUMERICS),
     ],
-    ids=["cyl-1", "cyl-2", "axi-1-closed", "axi-2-z-periodic", "cyl-1-default", "sph-1-default", "sph-2"],
+    ids=["cyl-1", "cyl-2", "axi-1-closed", "axi-2-z-periodic", "cyl-1-default", "sph-1-default", "sph-2", "sph-2-converging"],
 )
 def test_mass_and_energy_are_conserved_in_a_closed_cylinder(scene):
     result = shockmix.run(scene)

@@ -73,6 +73,11 @@ def builtin(name: str, *overrides: str) -> dict:
 NOH_GAMMA, NOH_SHOCK_SPEED = 5.0 / 3.0, 1.0 / 3.0
 #: geometry of Noh's planar, cylindrical and spherical problems -> nu (post-shock density 4^nu)
 NOH_GEOMETRIES = {"cartesian": 1, "cylindrical": 2, "spherical": 3}
+#: the numerics that bring Noh's three problems within 5 % of 4^nu from the 3rd cell at 200 cells
+#: (docs/numerics.md, "Converging shocks: the axis and the centre"): order 2 (MC), the
+#: artificial heat flux h = 0.5 and a linear viscosity a = 0.05; not a default (a copper
+#: cylinder imploding on its axis goes below 0 K with it)
+CONVERGING_SHOCK_NUMERICS = {"order": 2, "artificial_heat_flux": 0.5, "artificial_viscosity": {"a": 0.05, "b": 0.0}}
 
 
 def noh_scene(geometry: str, cells=200, p0=1e-6, t_end=0.6) -> dict:
