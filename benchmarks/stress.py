@@ -12,7 +12,7 @@ from pathlib import Path
 
 import shockmix
 from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, DEFAULT_VISCOSITY
-from shockmix.validation.stress import NOH_GEOMETRIES, PROBLEMS, noh_band, noh_scene, odd_even, rest_state_growth, run_problem, sedov_radius_error
+from shockmix.validation.stress import CONVERGING_SHOCK_NUMERICS, NOH_GEOMETRIES, PROBLEMS, noh_band, noh_scene, odd_even, rest_state_growth, run_problem, sedov_radius_error
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "validation" / "stress.md"
 #: the numerics of a scene without the key before the defaults changed: no viscosity, no heat flux
@@ -75,8 +75,8 @@ def noh_rows() -> list[str]:
     rows = []
     for name, geometry in (("noh-planar", "cartesian"), ("noh-cylindrical", "cylindrical"), ("noh-spherical", "spherical")):
         for cells in NOH_CELLS:
-            without, with_ = (noh_figures(geometry, cells, {"artificial_heat_flux": h}) for h in (0.0, DEFAULT_HEAT_FLUX))
-            rows.append(f"| {name} | {cells} | {without} | {with_} |")
+            numerics = ({"artificial_heat_flux": 0.0}, {"artificial_heat_flux": DEFAULT_HEAT_FLUX}, CONVERGING_SHOCK_NUMERICS)
+            rows.append(f"| {name} | {cells} | {' | '.join(noh_figures(geometry, cells, n) for n in numerics)} |")
             print(rows[-1], flush=True)
     return rows
 
@@ -115,10 +115,11 @@ def main(argv=None) -> str:
         "off the wall, axis or centre to 3 cells behind the exact shock (\"band\"), the lowest from the",
         "first cell (\"all\"), and the mean over 0.25-0.75 of the shock radius; default viscosity",
         f"without and with the heat flux (`artificial_heat_flux` 0 and {DEFAULT_HEAT_FLUX}; the default is 0 in",
-        f"Cartesian and {DEFAULT_HEAT_FLUX} in cylindrical and spherical grids):",
+        f"Cartesian and {DEFAULT_HEAT_FLUX} in cylindrical and spherical grids), and order 2 with the heat flux",
+        f"and a linear viscosity, `{CONVERGING_SHOCK_NUMERICS}` (`CONVERGING_SHOCK_NUMERICS`; docs/numerics.md):",
         "",
-        f"| problem | N | h = 0: band | all | mean | h = {DEFAULT_HEAT_FLUX}: band | all | mean |",
-        "|---|---|---|---|---|---|---|---|",
+        f"| problem | N | h = 0: band | all | mean | h = {DEFAULT_HEAT_FLUX}: band | all | mean | order 2, h, a = 0.05: band | all | mean |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         *noh_rows(),
         "",
         "## Rest state",
