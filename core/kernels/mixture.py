@@ -468,7 +468,8 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                 pmin = min(pmin, pa)
                 if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
                     inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
-                    cmax = max(cmax, c2)
+                    if Y[a] > Y_SMALL * ysum:
+                        cmax = max(cmax, c2)
                     kmax = max(kmax, ra * c2)
                 else:
                     ok = False
@@ -516,7 +517,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
             p[i, j, k] = psum
             if ok:
                 c[i, j, k] = math.sqrt(v_wood / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
-                cf[i, j, k] = math.sqrt(cmax)
+                cf[i, j, k] = max(math.sqrt(cmax), c[i, j, k])
             else:
                 c[i, j, k] = math.nan
                 cf[i, j, k] = math.nan
@@ -570,8 +571,8 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         mixed cell by the closure rule's cell solver ``solve`` (with the tension step where the
         scene has a void slot: then also of the voided cells and of the pure cells whose pressure,
         set by :func:`pure_cells_state`, is below their material's ``-spall``); writes p
-        (volume-weighted phase pressure), c (Wood's mixture speed), cf (the largest phase speed,
-        for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
+        (volume-weighted phase pressure), c (Wood's mixture speed), cf (the largest phase speed of
+        the constituents above ``Y_SMALL`` of the cell's mass, at least Wood's: for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
         With ``skip``, a mixed cell whose rho, e and X equal ``prev_rho``, ``prev_e``, ``prev_X``
         (the previous step's equilibrium) bit for bit takes that equilibrium's ``prev_p``,
         ``prev_c``, ``prev_cf`` unsolved (``STAT_UNCHANGED``). ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells
