@@ -206,7 +206,7 @@ class RunFile:
             if ds.maxshape and ds.maxshape[0] is None and ds.shape[0] > steps:
                 ds.resize(steps, axis=0)
         extras = {key: ck[key][...] for key in ck if key not in ("rho", "W", "E")}  # multi-material: X, p, c, cf
-        sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), int(ck.attrs["step"]), h5["diagnostics"], extras or None)
+        sim.restore(ck["rho"][...], ck["W"][...], ck["E"][...], float(ck.attrs["time"]), steps, h5["diagnostics"], extras or None)
         if "peaks" in ck.attrs:
             sim.peaks.load(json.loads(ck.attrs["peaks"]))
             sim.wall = float(ck.attrs["wall"])
