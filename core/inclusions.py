@@ -172,6 +172,15 @@ class Inclusions:
         self.slab_edge = np.array([g // width, (g + n - 1) // width], dtype=np.int64)
         self.order = np.zeros(0, dtype=np.int64)
         self.scratch = np.zeros((0, 4))
+        #: cloud-in-cell cells of the particles last located (see :meth:`locate`)
+        self.corners = 2 ** grid.ndim
+        self.cells = np.zeros((0, self.corners, 3), dtype=np.int64)
+        self.raw = np.zeros_like(self.cells)
+        self.weights = np.zeros((0, self.corners))
+        self.count = np.zeros(0, dtype=np.int64)
+        self.located: Particles | None = None
+        #: |Wbar|^2 / 2 per cell of the step attempt's Euler stage [J/kg] (:func:`~.kernels.particles.share_work`)
+        self.kin = np.zeros(shape, order="F")
         self.converted_chunks = np.zeros(0)
         self.reverted_chunks = np.zeros(0)
         #: particle phases whose FLIP increment would have made their volume non-positive
@@ -245,7 +254,8 @@ class Inclusions:
         # the carrier holds the volume the particles' cloud-in-cell shares leave, so that the
         # initial state is in equilibrium wherever the deposit is smoothed (region edges, axis)
         P, acc = self.particles, np.zeros((*grid.shape, 3), order="F")
-        K.deposit_totals(P.pos, P.mass, P.frac, P.v, P.en, P.alive, self.lower, sim.inv_dx, grid.ghosts, sim.boundary_kinds, acc)
+        cells, weights, count = self._located(sim, P)
+        K.deposit_totals(P.mass, P.frac, P.v, P.en, cells, weights, count, acc)
         vol = grid.cell_volumes
         inc_mass, inc_volume, inc_energy = (acc[(*grid.interior, c)] / vol for c in range(3))
         if np.any(inc_volume >= 1.0):
@@ -291,33 +301,42 @@ class Inclusions:
         """The cells' history values (``mixture.history``) from the particles ``P``, ghosts filled."""
         if self.histories is None:
             return
-        lower, inv_dx, ghosts = self._geometry(sim)
+        cells, weights, count = self._located(sim, P)
         _, table, cols, out = self.mixture.prms
-        K.deposit_history(P.pos, P.mass, P.frac, P.mat, P.hist, P.alive, cols, table, lower, inv_dx, ghosts, sim.boundary_kinds, out, self.history_weight)
+        K.deposit_history(P.mass, P.frac, P.mat, P.hist, cells, weights, count, cols, table, out, self.history_weight)
         self.mixture.fill_ghosts(sim, out)
 
     # ------------------------------------------------------------------ kernels
-    def _geometry(self, sim):
-        return self.lower, sim.inv_dx, sim.grid.ghosts
-
-    def sort(self, sim, P: Particles) -> None:
-        """Slabs of the particles ``P`` at their current positions, for the deposits."""
-        if self.order.size != P.mass.size:
-            self.order = np.zeros(P.mass.size, dtype=np.int64)
-            self.scratch = np.zeros((P.mass.size, 4))
-            self.converted_chunks = np.zeros(-(-P.mass.size // K.PARTICLE_CHUNK))
+    def locate(self, sim, P: Particles) -> None:
+        """Cloud-in-cell cells and weights and the deposit slabs of the particles ``P`` at their
+        current positions (:func:`~.kernels.particles.locate`); every kernel that reads the
+        particles' cells takes them from here, until ``P`` moves or another set is located."""
+        n = P.mass.size
+        if self.order.size != n:
+            self.order = np.zeros(n, dtype=np.int64)
+            self.scratch = np.zeros((n, 4))
+            self.converted_chunks = np.zeros(-(-n // K.PARTICLE_CHUNK))
             self.reverted_chunks = np.zeros_like(self.converted_chunks)
-        K.sort_into_slabs(P.pos, P.alive, self.lower, sim.inv_dx, sim.grid.ghosts, self.slab_axis, self.slab_width, self.slab_start, self.order)
+            self.cells = np.zeros((n, self.corners, 3), dtype=np.int64)
+            self.raw = np.zeros_like(self.cells)
+            self.weights = np.zeros((n, self.corners))
+            self.count = np.zeros(n, dtype=np.int64)
+        K.locate(P.pos, P.alive, self.lower, sim.inv_dx, sim.grid.ghosts, sim.boundary_kinds, sim.grid.shape, self.cells, self.raw, self.weights, self.count)
+        K.sort_into_slabs(self.count, self.raw, self.slab_axis, self.slab_width, self.slab_start, self.order)
+        self.located = P
 
-    def deposit(self, sim, s, P: Particles, sorted: bool = False, mask: np.ndarray | None = None) -> None:
+    def _located(self, sim, P: Particles) -> tuple:
+        """(cells, weights, count) of the particles ``P`` (located first where they are not)."""
+        if self.located is not P:
+            self.locate(sim, P)
+        return self.cells, self.weights, self.count
+
+    def deposit(self, sim, s, P: Particles, mask: np.ndarray | None = None) -> None:
         """Inclusion slots of ``s.X`` from the particles ``P`` (in the cells where ``mask`` is
-        nonzero; all without), ghosts filled (``sorted``: the slabs of :meth:`sort` are those of
-        ``P``'s current positions)."""
-        if not sorted:
-            self.sort(sim, P)
-        lower, inv_dx, ghosts = self._geometry(sim)
+        nonzero; all without), ghosts filled."""
+        cells, weights, count = self._located(sim, P)
         K.deposit_slots(
-            s.rho, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds,
+            s.rho, s.X, self.carrier, P.mass, P.frac, P.v, P.en, P.mat, P.prod, cells, weights, count, sim.grid.ghosts,
             sim.grid.volume, self.slab_start, self.order, self.slab_edge, self.mixture.everywhere if mask is None else mask,
         )
         self.mixture.fill_ghosts(sim, s.X)
@@ -330,8 +349,8 @@ class Inclusions:
     def scatter(self, sim, s, P: Particles | None = None) -> None:
         """Particles take the change of their cells' phase states since :meth:`hold`."""
         P = self.particles if P is None else P
-        lower, inv_dx, ghosts = self._geometry(sim)
-        self.dropped_increments += K.scatter_states(s.X, self.X0, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.alive, lower, inv_dx, ghosts, sim.boundary_kinds)
+        cells, weights, count = self._located(sim, P)
+        self.dropped_increments += K.scatter_states(s.X, self.X0, P.mass, P.frac, P.v, P.en, P.mat, P.prod, cells, weights, count)
         if self.histories is not None:
             # the history may only fall: each particle's at its new state
             self.histories.update_history(self.mixture.prms, P.v, P.en, P.mat, P.frac, P.hist, P.alive)
@@ -342,13 +361,12 @@ class Inclusions:
         self.trial.copy_from(self.particles)
         self.dropped_increments = 0
         s, P, grid = sim.state, self.trial, sim.grid
+        self.locate(sim, P)
         self.deposit_history(sim, P)
-        lower, inv_dx, ghosts = self._geometry(sim)
-        self.sort(sim, P)
+        ghosts = grid.ghosts
         K.share_work(
-            s.rho, sim.Wb, sim.Eb, s.e, s.X, self.carrier, P.pos, P.mass, P.frac, P.v, P.en, P.alive,
-            lower, inv_dx, ghosts, sim.boundary_kinds, grid.volume, self.acc, self.rho_c, self.Ec, self.Xc,
-            self.slab_start, self.order, self.slab_edge,
+            s.rho, sim.Wb, sim.Eb, s.e, s.X, self.carrier, P.mass, P.frac, P.v, P.en, self.cells, self.weights, self.count,
+            grid.volume, ghosts, self.kin, self.acc, self.rho_c, self.Ec, self.Xc, self.slab_start, self.order, self.slab_edge,
         )
         kinds = sim.boundary_kinds
         fill_ghosts(self.rho_c, ghosts, kinds, -1)
@@ -358,12 +376,12 @@ class Inclusions:
     def move(self, sim, dt: float) -> None:
         """Particles advanced; the candidate cells become carrier + inclusions."""
         new, P, grid = sim.candidate, self.trial, sim.grid
-        lower, inv_dx, ghosts = self._geometry(sim)
-        K.advance_particles(sim.Wb, P.pos, P.mass, P.frac, P.en, P.alive, lower, self.upper, inv_dx, ghosts, sim.boundary_kinds, dt, self.scratch)
-        self.sort(sim, P)
-        K.deposit_moved(P.mass, P.pos, lower, inv_dx, ghosts, sim.boundary_kinds, self.acc, self.slab_start, self.order, self.slab_edge, self.scratch)
-        K.homogenize(new.rho, new.W, new.E, new.X, self.carrier, ghosts, grid.volume, self.acc)
-        self.deposit(sim, new, P, sorted=True)
+        cells, weights, count = self._located(sim, P)
+        K.advance_particles(sim.Wb, self.kin, P.pos, P.mass, P.frac, P.en, P.alive, cells, self.raw, weights, count, self.lower, self.upper, sim.boundary_kinds, dt, self.scratch)
+        self.locate(sim, P)
+        K.deposit_moved(P.mass, self.cells, self.weights, self.count, self.acc, self.slab_start, self.order, self.slab_edge, self.scratch)
+        K.homogenize(new.rho, new.W, new.E, new.X, self.carrier, grid.ghosts, grid.volume, self.acc)
+        self.deposit(sim, new, P)
 
     def transform(self, sim, dt: float) -> int:
         """Phase transitions of the trial particles on the candidate state (the converted and
@@ -372,13 +390,13 @@ class Inclusions:
         equilibrium."""
         new, P, mixture = sim.candidate, self.trial, self.mixture
         converted, reverted, failed = 0.0, 0.0, 0
-        lower, inv_dx, ghosts = self._geometry(sim)
+        cells, _, count = self._located(sim, P)
         self.touched[...] = 0
         for q, (diagram, src, dst) in enumerate(self.diagrams):
             f = getattr(self.compiled, f"d{q}_phase_step")(
                 self.converted_chunks.size, mixture.prms, diagram.params, float(getattr(diagram, "onset_pressure", -np.inf)),
-                float(getattr(diagram, "back_onset_temperature", np.inf)), src, dst, P.pos, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.hist, P.alive, dt,
-                lower, inv_dx, ghosts, sim.boundary_kinds, self.converted_chunks, self.reverted_chunks, self.touched,
+                float(getattr(diagram, "back_onset_temperature", np.inf)), src, dst, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.hist, P.alive,
+                cells, count, dt, self.converted_chunks, self.reverted_chunks, self.touched,
             )
             converted, reverted = converted + float(self.converted_chunks.sum()), reverted + float(self.reverted_chunks.sum())
             failed += int(f)
@@ -386,7 +404,7 @@ class Inclusions:
         if converted > 0.0 or reverted > 0.0:
             # only the cells of changed particles change: they alone are deposited and
             # equilibrated again
-            self.deposit(sim, new, P, sorted=True, mask=self.touched)
+            self.deposit(sim, new, P, mask=self.touched)
             self.hold(new)
             n_bad = mixture.average(sim, new, mask=self.touched)
             self.scatter(sim, new, P)

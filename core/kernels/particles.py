@@ -43,104 +43,103 @@ CARRIER, VOID = 1, 2
 
 
 @njit(**INLINE)
-def _phase_mass(mass, frac, p, a):
-    return mass[p] * (1.0 - frac[p]) if a == 0 else mass[p] * frac[p]
+def _phase_mass(mass, frac, a):
+    """The mass of phase ``a`` (0 parent, 1 product) of a particle of ``mass`` whose product holds ``frac``."""
+    return mass * (1.0 - frac) if a == 0 else mass * frac
 
 
 @njit(**INLINE)
-def _slot(mat, prod, p, a):
-    return mat[p] if a == 0 else prod[p]
-
-
-@njit(**INLINE)
-def _fold(b, d, ghosts, kinds, shape):
-    """A cell index one layer beyond the interior along ``d`` mapped to the interior cell that
-    receives its share: the periodic image, else the nearest interior cell (the mirror)."""
-    g = ghosts[d]
-    n = shape[d] - 2 * g
+def _fold(b, g, n, low_kind, high_kind):
+    """A cell index one layer beyond the interior of an axis (``g`` ghost layers, ``n``
+    interior cells, boundary codes ``low_kind``, ``high_kind``) mapped to the interior cell
+    that receives its share: the periodic image, else the nearest interior cell (the mirror)."""
     if b < g:
-        return b + n if kinds[d, 0] == PERIODIC else g
+        return b + n if low_kind == PERIODIC else g
     if b >= g + n:
-        return b - n if kinds[d, 1] == PERIODIC else g + n - 1
+        return b - n if high_kind == PERIODIC else g + n - 1
     return b
 
 
 @njit(**INLINE)
-def cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, fold, idx, wts):
-    """Cloud-in-cell weights of particle ``p``: the up to 8 cells around it (linear in each
-    active axis between cell centres) in ``idx[c, :]`` with weights ``wts[c]`` summing to 1;
-    with ``fold`` the shares of ghost cells go to the interior cells that own them (for
-    deposits), without it the raw ghost indices are kept (for interpolating a field whose
-    ghosts hold the boundary values). Returns the number of cells."""
-    b0, w0 = _cic_axis(pos, p, lower, inv_dx, ghosts, 0)
-    b1, w1 = _cic_axis(pos, p, lower, inv_dx, ghosts, 1)
-    b2, w2 = _cic_axis(pos, p, lower, inv_dx, ghosts, 2)
-    a0, a1, a2 = ghosts[0] != 0, ghosts[1] != 0, ghosts[2] != 0
-    # per axis the lower and upper cell (folded once for a deposit)
-    l0, h0 = (_fold(b0, 0, ghosts, kinds, shape), _fold(b0 + 1, 0, ghosts, kinds, shape)) if fold and a0 else (b0, b0 + 1)
-    l1, h1 = (_fold(b1, 1, ghosts, kinds, shape), _fold(b1 + 1, 1, ghosts, kinds, shape)) if fold and a1 else (b1, b1 + 1)
-    l2, h2 = (_fold(b2, 2, ghosts, kinds, shape), _fold(b2 + 1, 2, ghosts, kinds, shape)) if fold and a2 else (b2, b2 + 1)
-    n = 0
-    for c2 in range(2 if a2 else 1):
-        for c1 in range(2 if a1 else 1):
-            for c0 in range(2 if a0 else 1):
-                weight = 1.0
-                if a0:
-                    weight *= w0 if c0 else 1.0 - w0
-                if a1:
-                    weight *= w1 if c1 else 1.0 - w1
-                if a2:
-                    weight *= w2 if c2 else 1.0 - w2
-                idx[n, 0] = h0 if c0 else l0
-                idx[n, 1] = h1 if c1 else l1
-                idx[n, 2] = h2 if c2 else l2
-                wts[n] = weight
-                n += 1
-    return n
-
-
-@njit(**INLINE)
-def _cic_axis(pos, p, lower, inv_dx, ghosts, a):
-    """(padded index of the cell centre below particle ``p`` along axis ``a``, its weight of the
-    next cell); (0, 0) on an inactive axis."""
-    if ghosts[a] == 0:
-        return 0, 0.0
-    s = (pos[p, a] - lower[a]) * inv_dx[a] - 0.5 + ghosts[a]
+def _axis_cells(x, lo, inv_h, g, n, low_kind, high_kind):
+    """Along an active axis: (padded index of the cell centre below position ``x``, that cell
+    folded, the next cell folded, the next cell's weight) for the cloud-in-cell weights."""
+    s = (x - lo) * inv_h - 0.5 + g
     b = int(math.floor(s))
-    return b, s - b
+    return b, _fold(b, g, n, low_kind, high_kind), _fold(b + 1, g, n, low_kind, high_kind), s - b
 
 
-@njit(**INLINE)
-def _kinetic(W, i, j, k):
-    kin = 0.0
-    for d in range(W.shape[3]):
-        kin += 0.5 * W[i, j, k, d] * W[i, j, k, d]
-    return kin
+@cell_kernel(PARALLEL)
+def locate(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count):
+    """Cloud-in-cell cells of every particle (linear in each active axis between cell
+    centres): ``count[p]`` cells (0 once it has left the domain) with weights ``wts[p, c]``
+    summing to 1, ``cells[p, c, :]`` their padded (i, j, k) with the shares of ghost cells
+    folded to the interior cells that own them (for deposits and for reading cell states),
+    ``raw[p, c, :]`` unfolded (for interpolating a field whose ghosts hold the boundary
+    values). Cells are listed with axis 0 fastest; a weight is the product of its axes'
+    factors in axis order. ``shape`` is the padded grid shape. The kernels of this module read
+    these arrays (helpers called per particle take scalars only: numba increments and
+    decrements the reference count of every array passed to an inlined helper at each call)."""
+    for q in prange(-(-alive.size // PARTICLE_CHUNK)):
+        _locate_chunk(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count, np.int64(q))
+
+
+@njit(**NJIT)
+def _locate_chunk(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count, q):
+    g0, g1, g2 = ghosts[0], ghosts[1], ghosts[2]
+    n0, n1, n2 = shape[0] - 2 * g0, shape[1] - 2 * g1, shape[2] - 2 * g2
+    for p in range(q * PARTICLE_CHUNK, min(alive.size, (q + 1) * PARTICLE_CHUNK)):
+        if not alive[p]:
+            count[p] = 0
+            continue
+        b0, l0, h0, w0 = _axis_cells(pos[p, 0], lower[0], inv_dx[0], g0, n0, kinds[0, 0], kinds[0, 1]) if g0 else (0, 0, 0, 0.0)
+        b1, l1, h1, w1 = _axis_cells(pos[p, 1], lower[1], inv_dx[1], g1, n1, kinds[1, 0], kinds[1, 1]) if g1 else (0, 0, 0, 0.0)
+        b2, l2, h2, w2 = _axis_cells(pos[p, 2], lower[2], inv_dx[2], g2, n2, kinds[2, 0], kinds[2, 1]) if g2 else (0, 0, 0, 0.0)
+        c = 0
+        for c2 in range(2 if g2 else 1):
+            for c1 in range(2 if g1 else 1):
+                for c0 in range(2 if g0 else 1):
+                    weight = 1.0
+                    if g0:
+                        weight *= w0 if c0 else 1.0 - w0
+                    if g1:
+                        weight *= w1 if c1 else 1.0 - w1
+                    if g2:
+                        weight *= w2 if c2 else 1.0 - w2
+                    cells[p, c, 0] = h0 if c0 else l0
+                    cells[p, c, 1] = h1 if c1 else l1
+                    cells[p, c, 2] = h2 if c2 else l2
+                    raw[p, c, 0] = b0 + c0 if g0 else 0
+                    raw[p, c, 1] = b1 + c1 if g1 else 0
+                    raw[p, c, 2] = b2 + c2 if g2 else 0
+                    wts[p, c] = weight
+                    c += 1
+        count[p] = c
 
 
 @cell_kernel(NJIT)
-def sort_into_slabs(pos, alive, lower, inv_dx, ghosts, axis, width, start, order):
-    """Counting sort of the live particles into slabs of ``width`` cells along ``axis`` by the
-    padded index of their lowest cloud-in-cell corner: slab ``s`` holds
-    ``order[start[s]:start[s + 1]]``, in increasing particle index."""
+def sort_into_slabs(count, raw, axis, width, start, order):
+    """Counting sort of the live particles (``count`` > 0, :func:`locate`) into slabs of
+    ``width`` cells along ``axis`` by the padded index of their lowest cloud-in-cell corner
+    (unfolded, ``raw``): slab ``s`` holds ``order[start[s]:start[s + 1]]``, in increasing
+    particle index."""
     nsl = start.size - 1
     start[:] = 0
-    for p in range(alive.size):
-        if alive[p]:
-            start[_slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl) + 1] += 1
+    for p in range(count.size):
+        if count[p]:
+            start[_slab(raw[p, 0, axis], width, nsl) + 1] += 1
     for s in range(nsl):
         start[s + 1] += start[s]
     fill = start[:-1].copy()
-    for p in range(alive.size):
-        if alive[p]:
-            s = _slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl)
+    for p in range(count.size):
+        if count[p]:
+            s = _slab(raw[p, 0, axis], width, nsl)
             order[fill[s]] = p
             fill[s] += 1
 
 
 @njit(**INLINE)
-def _slab(pos, p, lower, inv_dx, ghosts, axis, width, nsl):
-    b = int(math.floor((pos[p, axis] - lower[axis]) * inv_dx[axis] - 0.5 + ghosts[axis]))
+def _slab(b, width, nsl):
     return min(max(b, 0) // width, nsl - 1)
 
 
@@ -152,27 +151,44 @@ def _slab_colour(start, edge, colour):
     return first, max(0, (edge[1] - first + 1) // 2)
 
 
+@njit(**INLINE)
+def _half_square(a, b, c):
+    """|w|^2 / 2 of the velocity (a, b, c) [m/s] (0 for the components of inactive axes),
+    summed in axis order."""
+    kin = 0.5 * a * a
+    kin += 0.5 * b * b
+    kin += 0.5 * c * c
+    return kin
+
+
 @cell_kernel(PARALLEL)
-def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, volume, acc, rho_c, Ec, Xc, start, order, edge):
+def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count, volume, ghosts, kin, acc, rho_c, Ec, Xc, start, order, edge):
     """The Euler stage's work on each cell, ``de = Ebar - |Wbar|^2/2 - e``, shared by volume
     (the isostrain p dV work): each inclusion phase gains ``sum_c w_c rho_c de_c v_a`` per
     unit mass (w_c its cloud-in-cell weights), each carrier constituent ``alpha_m de`` (its
     q_m); then the carrier fields of the transport on the interior cells: ``rho_c = rho -
     (inclusion mass)/V``, ``Ec`` such that the cell's total energy is the carrier's plus its
     share of the inclusions' (internal + kinetic) exactly, and ``Xc`` (carrier slots per unit
-    carrier mass, inclusion slots 0). ``acc[..., 0:2]`` is scratch (inclusion mass and energy
-    per cell); ``start``, ``order``:
-    the slabs of :func:`sort_into_slabs`, ``edge`` its first and last edge slab."""
+    carrier mass, inclusion slots 0). Writes ``kin`` (|Wbar|^2/2 per interior cell, read by
+    :func:`advance_particles`); ``acc[..., 0:2]`` is scratch (inclusion mass and energy per
+    cell). ``cells``, ``wts``, ``count``: :func:`locate`; ``start``, ``order``: the slabs of
+    :func:`sort_into_slabs`, ``edge`` its first and last edge slab."""
     n0, n1, n2 = rho.shape
+    nd = Wb.shape[3]
     nm = carrier.size
     acc[...] = 0.0
+    for r in prange(n1 * n2):
+        j, k = r % n1, r // n1
+        if ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]:
+            for i in range(ghosts[0], n0 - ghosts[0]):
+                kin[i, j, k] = _half_square(Wb[i, j, k, 0], Wb[i, j, k, 1] if nd > 1 else 0.0, Wb[i, j, k, 2] if nd > 2 else 0.0)
     for colour in range(2):
-        first, count = _slab_colour(start, edge, colour)
-        for t in prange(count):
-            _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, np.int64(first + 2 * t))
+        first, n_slabs = _slab_colour(start, edge, colour)
+        for t in prange(n_slabs):
+            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(first + 2 * t))
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, np.int64(s))
+            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(s))
     for r in prange(n1 * n2):
         j, k = r % n1, r // n1
         if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
@@ -181,7 +197,7 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
             rr = rho[i, j, k]
             inv_v = 1.0 / volume[i]
             rc = rr - acc[i, j, k, 0] * inv_v
-            de = Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k]
+            de = Eb[i, j, k] - kin[i, j, k] - e[i, j, k]
             rho_c[i, j, k] = rc
             Ec[i, j, k] = (rr * Eb[i, j, k] - acc[i, j, k, 1] * inv_v) / rc
             scale = rr / rc
@@ -199,129 +215,107 @@ def share_work(rho, Wb, Eb, e, X, carrier, pos, mass, frac, v, en, alive, lower,
 
 
 @njit(**NJIT)
-def _share_work_slab(rho, Wb, Eb, e, mass, frac, v, en, pos, lower, inv_dx, ghosts, kinds, acc, start, order, s):
+def _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s):
     """Slab ``s`` of :func:`share_work`: each particle gains its cells' work (read from the
-    fields, not from ``acc``), then adds its mass and energy to ``acc`` (one cloud-in-cell
-    evaluation for both)."""
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
-    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
+    fields, not from ``acc``), then adds its mass and energy to ``acc``."""
     for n in range(start[s], start[s + 1]):
         p = order[n]
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
         work = 0.0
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            work += wts[c] * rho[i, j, k] * (Eb[i, j, k] - _kinetic(Wb, i, j, k) - e[i, j, k])
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            work += wts[p, c] * rho[i, j, k] * (Eb[i, j, k] - kin[i, j, k] - e[i, j, k])
         e_p = 0.0
         for a in range(2):
-            ma = _phase_mass(mass, frac, p, a)
+            ma = _phase_mass(mass[p], frac[p], a)
             if ma > 0.0:
                 en[p, a] += work * v[p, a]
                 e_p += ma * en[p, a]
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            acc[i, j, k, 0] += wts[c] * mass[p]
-            acc[i, j, k, 1] += wts[c] * (e_p + mass[p] * _kinetic(Wb, i, j, k))
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            acc[i, j, k, 0] += wts[p, c] * mass[p]
+            acc[i, j, k, 1] += wts[p, c] * (e_p + mass[p] * kin[i, j, k])
 
 
 @cell_kernel(PARALLEL)
-def advance_particles(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch):
+def advance_particles(Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, dt, scratch):
     """Advance every particle with the intermediate velocity ``Wbar`` interpolated to its
-    position (cloud-in-cell weights, forward Euler over dt [s]). A particle carries its
-    share of its cells' momentum and energy, ``m sum_c w_c Wbar_c`` and ``m (e + sum_c w_c
-    |Wbar_c|^2/2)``, into ``scratch[p, 0:3]`` (momentum per unit mass) and ``scratch[p, 3]``
-    (energy [J]), deposited at the new position by :func:`deposit_moved`. Boundaries:
-    periodic sides wrap, reflective sides mirror the position; through a transmissive side
-    the particle leaves the domain (``alive`` False)."""
-    nd = Wb.shape[3]
-    shape = (Wb.shape[0], Wb.shape[1], Wb.shape[2])
+    position (cloud-in-cell weights of :func:`locate`, from the raw cells: ghosts hold the
+    boundary values; forward Euler over dt [s]). A particle carries its share of its cells'
+    momentum and energy, ``m sum_c w_c Wbar_c`` and ``m (e + sum_c w_c kin_c)`` (``kin``:
+    :func:`share_work`), from the cells that own them, into ``scratch[p, 0:3]`` (momentum per
+    unit mass) and ``scratch[p, 3]`` (energy [J]), deposited at the new position by
+    :func:`deposit_moved`. Boundaries: periodic sides wrap, reflective sides mirror the
+    position; through a transmissive side the particle leaves the domain (``alive`` False)."""
     for q in prange(-(-mass.size // PARTICLE_CHUNK)):
-        _advance_chunk(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, np.int64(q))
+        _advance_chunk(Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, dt, scratch, np.int64(q))
 
 
 @njit(**NJIT)
-def _advance_chunk(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, q):
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
-    vel = np.empty(3)
-    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
-        if alive[p]:
-            _advance(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, idx, wts, vel, p)
-
-
-@njit(**INLINE)
-def _advance(Wb, pos, mass, frac, en, alive, lower, upper, inv_dx, ghosts, kinds, dt, scratch, idx, wts, vel, p):
+def _advance_chunk(Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, dt, scratch, q):
     nd = Wb.shape[3]
-    shape = (Wb.shape[0], Wb.shape[1], Wb.shape[2])
-    for d in range(3):
-        scratch[p, d] = 0.0
-        vel[d] = 0.0
-    kin = 0.0
-    # the velocity from the raw cells (ghosts hold the boundary values), the carried shares from
-    # the cells that own them (the same weights)
-    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, False, idx, wts)
-    for c in range(nc):
+    for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
+        if not alive[p]:
+            continue
+        for d in range(3):
+            scratch[p, d] = 0.0
+        kp = 0.0
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            kp += wts[p, c] * kin[i, j, k]
+            for d in range(nd):
+                scratch[p, d] += wts[p, c] * Wb[i, j, k, d]
+        scratch[p, 3] = mass[p] * (kp + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
+        out = False
         for d in range(nd):
-            vel[d] += wts[c] * Wb[idx[c, 0], idx[c, 1], idx[c, 2], d]
-    for c in range(nc):
-        i = _fold(idx[c, 0], 0, ghosts, kinds, shape) if ghosts[0] else idx[c, 0]
-        j = _fold(idx[c, 1], 1, ghosts, kinds, shape) if ghosts[1] else idx[c, 1]
-        k = _fold(idx[c, 2], 2, ghosts, kinds, shape) if ghosts[2] else idx[c, 2]
-        kin += wts[c] * _kinetic(Wb, i, j, k)
-        for d in range(nd):
-            scratch[p, d] += wts[c] * Wb[i, j, k, d]
-    scratch[p, 3] = mass[p] * (kin + (1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
-    out = False
-    for d in range(nd):
-        x = pos[p, d] + vel[d] * dt
-        lo, hi = lower[d], upper[d]
-        if x < lo or x >= hi:
-            side = 0 if x < lo else 1
-            kind = kinds[d, side]
-            if kind == PERIODIC:
-                x = x + (hi - lo) if side == 0 else x - (hi - lo)
-            elif kind == REFLECTIVE:
-                x = 2.0 * lo - x if side == 0 else 2.0 * hi - x
-                if x >= hi:  # the mirror of a point just past the upper face
-                    x = np.nextafter(hi, lo)
-            else:
-                out = True
-        pos[p, d] = x
-    if out:
-        alive[p] = False
+            vel = 0.0
+            for c in range(count[p]):
+                vel += wts[p, c] * Wb[raw[p, c, 0], raw[p, c, 1], raw[p, c, 2], d]
+            x = pos[p, d] + vel * dt
+            lo, hi = lower[d], upper[d]
+            if x < lo or x >= hi:
+                side = 0 if x < lo else 1
+                kind = kinds[d, side]
+                if kind == PERIODIC:
+                    x = x + (hi - lo) if side == 0 else x - (hi - lo)
+                elif kind == REFLECTIVE:
+                    x = 2.0 * lo - x if side == 0 else 2.0 * hi - x
+                    if x >= hi:  # the mirror of a point just past the upper face
+                        x = np.nextafter(hi, lo)
+                else:
+                    out = True
+            pos[p, d] = x
+        if out:
+            alive[p] = False
 
 
 @cell_kernel(PARALLEL)
-def deposit_moved(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, edge, scratch):
+def deposit_moved(mass, cells, wts, count, acc, start, order, edge, scratch):
     """The moved particles' mass, momentum and energy (``scratch`` of
-    :func:`advance_particles`) by their weights at the new position: ``acc[..., 0]`` the
-    inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]`` energy per cell."""
+    :func:`advance_particles`) by their weights at the new position (:func:`locate`):
+    ``acc[..., 0]`` the inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]``
+    energy per cell."""
     acc[...] = 0.0
     for colour in range(2):
-        first, count = _slab_colour(start, edge, colour)
-        for t in prange(count):
-            _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(first + 2 * t))
+        first, n_slabs = _slab_colour(start, edge, colour)
+        for t in prange(n_slabs):
+            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(first + 2 * t))
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, np.int64(s))
+            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(s))
 
 
 @njit(**NJIT)
-def _deposit_moved_slab(mass, pos, lower, inv_dx, ghosts, kinds, acc, start, order, scratch, s):
+def _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s):
     nd = acc.shape[3] - 2
-    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
     for n in range(start[s], start[s + 1]):
         p = order[n]
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            acc[i, j, k, 0] += wts[c] * mass[p]
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            w = wts[p, c]
+            acc[i, j, k, 0] += w * mass[p]
             for d in range(nd):
-                acc[i, j, k, 1 + d] += wts[c] * mass[p] * scratch[p, d]
-            acc[i, j, k, 1 + nd] += wts[c] * scratch[p, 3]
+                acc[i, j, k, 1 + d] += w * mass[p] * scratch[p, d]
+            acc[i, j, k, 1 + nd] += w * scratch[p, 3]
 
 
 @cell_kernel(PARALLEL)
@@ -354,10 +348,10 @@ def homogenize(rho, W, E, X, carrier, ghosts, volume, acc):
 
 
 @cell_kernel(PARALLEL)
-def deposit_slots(rho, X, carrier, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, volume, start, order, edge, mask):
+def deposit_slots(rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, count, ghosts, volume, start, order, edge, mask):
     """Inclusion slots of ``X`` (mass fraction, volume and energy per unit cell mass) summed
-    from the particles' cloud-in-cell shares, at the cell density ``rho``, in the interior
-    cells where ``mask`` (padded, int8) is nonzero; the others keep theirs."""
+    from the particles' cloud-in-cell shares (:func:`locate`), at the cell density ``rho``, in
+    the interior cells where ``mask`` (padded, int8) is nonzero; the others keep theirs."""
     n0, n1, n2 = rho.shape
     nm = carrier.size
     for r in prange(n1 * n2):
@@ -373,135 +367,112 @@ def deposit_slots(rho, X, carrier, pos, mass, frac, v, en, mat, prod, alive, low
                     X[i, j, k, nm + m] = 0.0
                     X[i, j, k, 2 * nm + m] = 0.0
     for colour in range(2):
-        first, count = _slab_colour(start, edge, colour)
-        for t in prange(count):
-            _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, np.int64(first + 2 * t))
+        first, n_slabs = _slab_colour(start, edge, colour)
+        for t in prange(n_slabs):
+            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(first + 2 * t))
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, np.int64(s))
+            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(s))
 
 
 @njit(**NJIT)
-def _deposit_slots_slab(rho, X, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, volume, start, order, mask, s):
+def _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s):
     nm = X.shape[3] // 3
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
     for n in range(start[s], start[s + 1]):
         p = order[n]
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, rho.shape, True, idx, wts)
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
             if not mask[i, j, k]:
                 continue
-            share = wts[c] / (rho[i, j, k] * volume[i])
+            share = wts[p, c] / (rho[i, j, k] * volume[i])
             for a in range(2):
-                ma = _phase_mass(mass, frac, p, a)
+                ma = _phase_mass(mass[p], frac[p], a)
                 if ma > 0.0:
-                    m = _slot(mat, prod, p, a)
+                    m = mat[p] if a == 0 else prod[p]
                     X[i, j, k, m] += ma * share
                     X[i, j, k, nm + m] += ma * v[p, a] * share
                     X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
 
 
 @cell_kernel(NJIT)
-def deposit_totals(pos, mass, frac, v, en, alive, lower, inv_dx, ghosts, kinds, acc):
+def deposit_totals(mass, frac, v, en, cells, wts, count, acc):
     """Inclusion mass [kg], volume [m^3] and internal energy [J] per cell from the particles'
-    cloud-in-cell shares, into ``acc[..., 0:3]`` (padded, interior cells)."""
-    shape = (acc.shape[0], acc.shape[1], acc.shape[2])
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
+    cloud-in-cell shares (:func:`locate`), into ``acc[..., 0:3]`` (padded, interior cells)."""
     acc[...] = 0.0
     for p in range(mass.size):
-        if not alive[p]:
-            continue
         volume = mass[p] * ((1.0 - frac[p]) * v[p, 0] + frac[p] * v[p, 1])
         energy = mass[p] * ((1.0 - frac[p]) * en[p, 0] + frac[p] * en[p, 1])
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            acc[i, j, k, 0] += wts[c] * mass[p]
-            acc[i, j, k, 1] += wts[c] * volume
-            acc[i, j, k, 2] += wts[c] * energy
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            acc[i, j, k, 0] += wts[p, c] * mass[p]
+            acc[i, j, k, 1] += wts[p, c] * volume
+            acc[i, j, k, 2] += wts[p, c] * energy
 
 
 @cell_kernel(PARALLEL)
-def scatter_states(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds):
-    """Each particle phase takes the change of its slot's state in its cells from ``X0`` (the
-    deposit) to ``X`` (the equilibrium), averaged with its cloud-in-cell weights over the cells
-    where the slot holds mass: dv = d(phi)/Y, de = d(q)/Y (Brackbill's FLIP update: the
-    increments, not the states, are interpolated, so a particle's own volume and energy are
-    not smoothed across cells; Bakhvalov's homogenization is the cell's equilibrium).
-    Returns the number of particle phases whose increment would make their volume
-    non-positive (they keep their state)."""
+def scatter_states(X, X0, mass, frac, v, en, mat, prod, cells, wts, count):
+    """Each particle phase takes the change of its slot's state in its cells (:func:`locate`)
+    from ``X0`` (the deposit) to ``X`` (the equilibrium), averaged with its cloud-in-cell
+    weights over the cells where the slot holds mass: dv = d(phi)/Y, de = d(q)/Y (Brackbill's
+    FLIP update: the increments, not the states, are interpolated, so a particle's own volume
+    and energy are not smoothed across cells; Bakhvalov's homogenization is the cell's
+    equilibrium). Returns the number of particle phases whose increment would make their
+    volume non-positive (they keep their state)."""
     nchunks = -(-mass.size // PARTICLE_CHUNK)
     dropped = np.zeros(nchunks, dtype=np.int64)
     for q in prange(nchunks):
-        dropped[q] = _scatter_chunk(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, np.int64(q))
+        dropped[q] = _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, np.int64(q))
     return dropped.sum()
 
 
 @njit(**NJIT)
-def _scatter_chunk(X, X0, pos, mass, frac, v, en, mat, prod, alive, lower, inv_dx, ghosts, kinds, q):
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
+def _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, q):
+    nm = X.shape[3] // 3
     dropped = 0
     for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
-        if alive[p]:
-            dropped += _scatter(X, X0, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, idx, wts, p)
-    return dropped
-
-
-@njit(**INLINE)
-def _scatter(X, X0, pos, mass, frac, v, en, mat, prod, lower, inv_dx, ghosts, kinds, idx, wts, p):
-    nm = X.shape[3] // 3
-    shape = (X.shape[0], X.shape[1], X.shape[2])
-    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, shape, True, idx, wts)
-    dropped = 0
-    for a in range(2):
-        if not _phase_mass(mass, frac, p, a) > 0.0:
-            continue
-        m = _slot(mat, prod, p, a)
-        wsum = 0.0
-        dv = 0.0
-        de = 0.0
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            y = X[i, j, k, m]
-            if y > 0.0 and X[i, j, k, nm + m] > 0.0:
-                wsum += wts[c]
-                dv += wts[c] * (X[i, j, k, nm + m] - X0[i, j, k, nm + m]) / y
-                de += wts[c] * (X[i, j, k, 2 * nm + m] - X0[i, j, k, 2 * nm + m]) / y
-        if wsum > 0.0:
-            if v[p, a] + dv / wsum > 0.0:
-                v[p, a] += dv / wsum
-                en[p, a] += de / wsum
-            else:
-                dropped += 1
+        for a in range(2):
+            if not (count[p] and _phase_mass(mass[p], frac[p], a) > 0.0):
+                continue
+            m = mat[p] if a == 0 else prod[p]
+            wsum = 0.0
+            dv = 0.0
+            de = 0.0
+            for c in range(count[p]):
+                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+                y = X[i, j, k, m]
+                if y > 0.0 and X[i, j, k, nm + m] > 0.0:
+                    w = wts[p, c]
+                    wsum += w
+                    dv += w * (X[i, j, k, nm + m] - X0[i, j, k, nm + m]) / y
+                    de += w * (X[i, j, k, 2 * nm + m] - X0[i, j, k, 2 * nm + m]) / y
+            if wsum > 0.0:
+                if v[p, a] + dv / wsum > 0.0:
+                    v[p, a] += dv / wsum
+                    en[p, a] += de / wsum
+                else:
+                    dropped += 1
     return dropped
 
 
 @cell_kernel(NJIT)
-def deposit_history(pos, mass, frac, mat, hist, alive, cols, table, lower, inv_dx, ghosts, kinds, out, weight):
+def deposit_history(mass, frac, mat, hist, cells, wts, count, cols, table, out, weight):
     """``out[i, j, k, m]``: the history value of slot m in each cell (padded, interior cells;
-    the caller fills the ghosts), the cloud-in-cell mean of its particles' ``hist`` weighted by
-    their parent-phase mass, for the slots with ``cols[m] >= 0``; the slot's initial value
-    ``table[m, cols[m]]`` where no parent mass of it is. ``weight`` is scratch like ``out``.
-    Serial: every cell sums its shares in particle order."""
+    the caller fills the ghosts), the cloud-in-cell mean (:func:`locate`) of its particles'
+    ``hist`` weighted by their parent-phase mass, for the slots with ``cols[m] >= 0``; the
+    slot's initial value ``table[m, cols[m]]`` where no parent mass of it is. ``weight`` is
+    scratch like ``out``. Serial: every cell sums its shares in particle order."""
     out[...] = 0.0
     weight[...] = 0.0
-    idx = np.empty((8, 3), dtype=np.int64)
-    wts = np.empty(8)
     n0, n1, n2, nm = out.shape
     for p in range(mass.size):
         m = mat[p]
         ma = mass[p] * (1.0 - frac[p])
-        if not alive[p] or cols[m] < 0 or not ma > 0.0:
+        if not count[p] or cols[m] < 0 or not ma > 0.0:
             continue
-        nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, (n0, n1, n2), True, idx, wts)
-        for c in range(nc):
-            i, j, k = idx[c, 0], idx[c, 1], idx[c, 2]
-            out[i, j, k, m] += wts[c] * ma * hist[p]
-            weight[i, j, k, m] += wts[c] * ma
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            out[i, j, k, m] += wts[p, c] * ma * hist[p]
+            weight[i, j, k, m] += wts[p, c] * ma
     for m in range(nm):
         if cols[m] < 0:
             continue
@@ -565,13 +536,6 @@ def _mix_into(v, en, p, a, y, dx, y_new, rho, e):
         en[p, a] = e
 
 
-@njit(**INLINE)
-def _touch(pos, p, lower, inv_dx, ghosts, kinds, touched, idx, wts):
-    nc = cic_weights(pos, p, lower, inv_dx, ghosts, kinds, touched.shape, True, idx, wts)
-    for c in range(nc):
-        touched[idx[c, 0], idx[c, 1], idx[c, 2]] = 1
-
-
 def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
     """The phase-transition kernel bound to the material dispatchers ``P``, ``T`` and a phase
     diagram's ``step``, ``transform`` (parent -> product) and ``back_step``, ``back_transform``
@@ -580,7 +544,7 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
 
     @chunked
     @njit(**KERNEL)
-    def phase_step(prms, params, p_onset, T_back, src, dst, pos, mass, frac, v, en, mat, prod, hist, alive, dt, lower, inv_dx, ghosts, kinds, converted, reverted, touched, q):
+    def phase_step(prms, params, p_onset, T_back, src, dst, mass, frac, v, en, mat, prod, hist, alive, cells, count, dt, converted, reverted, touched, q):
         """Phase transition of the particles of chunk ``q`` (:data:`PARTICLE_CHUNK` particles)
         whose parent slot is ``src`` and product slot ``dst``. Forward: the phase diagram's
         ``step(p, T, x, dt, params) -> x_new >= x`` at the parent phase's (p, T) advances the
@@ -596,7 +560,7 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
         that follows re-equilibrates the cell (the surroundings do the p dV work of the volume
         change). Writes the chunk's converted and reverted mass [kg] to ``converted[q]`` and
         ``reverted[q]``, sets ``touched`` (padded, int8) to 1 in the cloud-in-cell cells of
-        every particle that changed, and returns the number of particles whose conversion (in
+        every particle that changed (``cells``, ``count``: :func:`locate`), and returns the number of particles whose conversion (in
         either direction) had no admissible state (they keep their phases). ``prms`` is the
         mixture kernels' (:mod:`.mixture`): a parent with a history is evaluated with the
         particle's ``hist``."""
@@ -606,8 +570,6 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
         total = 0.0
         back = 0.0
         failed = 0
-        idx = np.empty((8, 3), dtype=np.int64)
-        wts = np.empty(8)
         for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
             if not alive[p] or mat[p] != src or prod[p] != dst:
                 continue
@@ -628,7 +590,8 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
                         _mix_into(v, en, p, 1, x, x_new - x, x_new, rho_to, e_to)
                         frac[p] = x_new
                         total += mass[p] * (x_new - x)
-                        _touch(pos, p, lower, inv_dx, ghosts, kinds, touched, idx, wts)
+                        for c in range(count[p]):
+                            touched[cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]] = 1
                         continue
             if x > 0.0 and T_back < math.inf:
                 rho_to = 1.0 / v[p, 1]
@@ -646,7 +609,8 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
                 _mix_into(v, en, p, 0, 1.0 - x, x - x_new, 1.0 - x_new, rho_from, e_from)
                 frac[p] = x_new
                 back += mass[p] * (x - x_new)
-                _touch(pos, p, lower, inv_dx, ghosts, kinds, touched, idx, wts)
+                for c in range(count[p]):
+                    touched[cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]] = 1
         converted[q] = total
         reverted[q] = back
         return failed
