@@ -23,7 +23,12 @@ DEFAULT_SCENE = "dupont-cylinder"
 
 def _run(args) -> int:
     import contextlib
+    import gc
+    import os
 
+    # a run calls no BLAS: OpenBLAS's threads would only spin at start-up beside the main one
+    # (about 0.1 s of a core each); a value in the environment is kept
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from rich.console import Console
 
     from .io.checks import check_output_path, check_resumable, check_resume_source
@@ -52,6 +57,9 @@ def _run(args) -> int:
     console = Console(highlight=False, force_terminal=True if args.progress else None)
     with CompileNotice(console, show=not args.quiet) as notice:
         sim = Simulation(scene, registry)
+        # the modules, plugins and kernels loaded so far live to the end: the collector that the
+        # run's diagnostics trigger, and the one at exit, need not traverse them again
+        gc.freeze()
         say("stages: " + " -> ".join(stage.name for stage in sim.stages))
         if args.dry_run:
             for stage in sim.stages:

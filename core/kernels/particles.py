@@ -38,6 +38,9 @@ from .options import INLINE, KERNEL, NJIT, PARALLEL, cell_kernel, chunked
 
 #: particles per task of the per-particle parallel loops
 PARTICLE_CHUNK = 256
+#: parallel tasks of a deposit's slabs of one parity (a task runs its slabs in order; slabs of one
+#: parity touch no common cell, so the grouping changes no sum)
+SLAB_TASKS = 16
 #: ``carrier`` codes of the mixture slots besides 0 (an inclusion slot)
 CARRIER, VOID = 1, 2
 
@@ -145,10 +148,19 @@ def _slab(b, width, nsl):
 
 @njit(**INLINE)
 def _slab_colour(start, edge, colour):
-    """(first slab, count) of the interior slabs of parity ``colour`` (slabs strictly between
-    the edge slabs ``edge[0]`` and ``edge[1]``), taken two apart."""
+    """(first slab, count, tasks) of the interior slabs of parity ``colour`` (slabs strictly
+    between the edge slabs ``edge[0]`` and ``edge[1]``), taken two apart, and the number of
+    parallel tasks they are run in (:func:`_slab_task`)."""
     first = edge[0] + 1 + colour
-    return first, max(0, (edge[1] - first + 1) // 2)
+    count = max(0, (edge[1] - first + 1) // 2)
+    return first, count, min(count, SLAB_TASKS)
+
+
+@njit(**INLINE)
+def _slab_task(first, count, tasks, t):
+    """(first slab, number of slabs) of task ``t``: consecutive slabs of one parity (stride 2)."""
+    lo = t * count // tasks
+    return first + 2 * lo, (t + 1) * count // tasks - lo
 
 
 @njit(**INLINE)
@@ -183,12 +195,13 @@ def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count,
             for i in range(ghosts[0], n0 - ghosts[0]):
                 kin[i, j, k] = _half_square(Wb[i, j, k, 0], Wb[i, j, k, 1] if nd > 1 else 0.0, Wb[i, j, k, 2] if nd > 2 else 0.0)
     for colour in range(2):
-        first, n_slabs = _slab_colour(start, edge, colour)
-        for t in prange(n_slabs):
-            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(first + 2 * t))
+        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        for t in prange(tasks):
+            s0, ns = _slab_task(first, n_slabs, tasks, t)
+            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s0, 2, ns)
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(s))
+            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(s), 1, 1)
     for r in prange(n1 * n2):
         j, k = r % n1, r // n1
         if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
@@ -215,25 +228,27 @@ def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count,
 
 
 @njit(**NJIT)
-def _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s):
-    """Slab ``s`` of :func:`share_work`: each particle gains its cells' work (read from the
-    fields, not from ``acc``), then adds its mass and energy to ``acc``."""
-    for n in range(start[s], start[s + 1]):
-        p = order[n]
-        work = 0.0
-        for c in range(count[p]):
-            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-            work += wts[p, c] * rho[i, j, k] * (Eb[i, j, k] - kin[i, j, k] - e[i, j, k])
-        e_p = 0.0
-        for a in range(2):
-            ma = _phase_mass(mass[p], frac[p], a)
-            if ma > 0.0:
-                en[p, a] += work * v[p, a]
-                e_p += ma * en[p, a]
-        for c in range(count[p]):
-            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-            acc[i, j, k, 0] += wts[p, c] * mass[p]
-            acc[i, j, k, 1] += wts[p, c] * (e_p + mass[p] * kin[i, j, k])
+def _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s0, stride, ns):
+    """Slabs ``s0 + stride u`` (u < ``ns``) of :func:`share_work`: each particle gains its
+    cells' work (read from the fields, not from ``acc``), then adds its mass and energy to ``acc``."""
+    for u in range(ns):
+        s = s0 + stride * u
+        for n in range(start[s], start[s + 1]):
+            p = order[n]
+            work = 0.0
+            for c in range(count[p]):
+                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+                work += wts[p, c] * rho[i, j, k] * (Eb[i, j, k] - kin[i, j, k] - e[i, j, k])
+            e_p = 0.0
+            for a in range(2):
+                ma = _phase_mass(mass[p], frac[p], a)
+                if ma > 0.0:
+                    en[p, a] += work * v[p, a]
+                    e_p += ma * en[p, a]
+            for c in range(count[p]):
+                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+                acc[i, j, k, 0] += wts[p, c] * mass[p]
+                acc[i, j, k, 1] += wts[p, c] * (e_p + mass[p] * kin[i, j, k])
 
 
 @cell_kernel(PARALLEL)
@@ -296,26 +311,29 @@ def deposit_moved(mass, cells, wts, count, acc, start, order, edge, scratch):
     energy per cell."""
     acc[...] = 0.0
     for colour in range(2):
-        first, n_slabs = _slab_colour(start, edge, colour)
-        for t in prange(n_slabs):
-            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(first + 2 * t))
+        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        for t in prange(tasks):
+            s0, ns = _slab_task(first, n_slabs, tasks, t)
+            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s0, 2, ns)
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(s))
+            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(s), 1, 1)
 
 
 @njit(**NJIT)
-def _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s):
+def _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s0, stride, ns):
     nd = acc.shape[3] - 2
-    for n in range(start[s], start[s + 1]):
-        p = order[n]
-        for c in range(count[p]):
-            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-            w = wts[p, c]
-            acc[i, j, k, 0] += w * mass[p]
-            for d in range(nd):
-                acc[i, j, k, 1 + d] += w * mass[p] * scratch[p, d]
-            acc[i, j, k, 1 + nd] += w * scratch[p, 3]
+    for u in range(ns):
+        s = s0 + stride * u
+        for n in range(start[s], start[s + 1]):
+            p = order[n]
+            for c in range(count[p]):
+                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+                w = wts[p, c]
+                acc[i, j, k, 0] += w * mass[p]
+                for d in range(nd):
+                    acc[i, j, k, 1 + d] += w * mass[p] * scratch[p, d]
+                acc[i, j, k, 1 + nd] += w * scratch[p, 3]
 
 
 @cell_kernel(PARALLEL)
@@ -367,31 +385,34 @@ def deposit_slots(rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, cou
                     X[i, j, k, nm + m] = 0.0
                     X[i, j, k, 2 * nm + m] = 0.0
     for colour in range(2):
-        first, n_slabs = _slab_colour(start, edge, colour)
-        for t in prange(n_slabs):
-            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(first + 2 * t))
+        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        for t in prange(tasks):
+            s0, ns = _slab_task(first, n_slabs, tasks, t)
+            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s0, 2, ns)
     for s in range(start.size - 1):
         if s <= edge[0] or s >= edge[1]:
-            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(s))
+            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(s), 1, 1)
 
 
 @njit(**NJIT)
-def _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s):
+def _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s0, stride, ns):
     nm = X.shape[3] // 3
-    for n in range(start[s], start[s + 1]):
-        p = order[n]
-        for c in range(count[p]):
-            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-            if not mask[i, j, k]:
-                continue
-            share = wts[p, c] / (rho[i, j, k] * volume[i])
-            for a in range(2):
-                ma = _phase_mass(mass[p], frac[p], a)
-                if ma > 0.0:
-                    m = mat[p] if a == 0 else prod[p]
-                    X[i, j, k, m] += ma * share
-                    X[i, j, k, nm + m] += ma * v[p, a] * share
-                    X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
+    for u in range(ns):
+        s = s0 + stride * u
+        for n in range(start[s], start[s + 1]):
+            p = order[n]
+            for c in range(count[p]):
+                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+                if not mask[i, j, k]:
+                    continue
+                share = wts[p, c] / (rho[i, j, k] * volume[i])
+                for a in range(2):
+                    ma = _phase_mass(mass[p], frac[p], a)
+                    if ma > 0.0:
+                        m = mat[p] if a == 0 else prod[p]
+                        X[i, j, k, m] += ma * share
+                        X[i, j, k, nm + m] += ma * v[p, a] * share
+                        X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
 
 
 @cell_kernel(NJIT)
