@@ -22,8 +22,11 @@ from .split_step import _offset, n_rows, row
 
 
 @njit(**INLINE)
-def _donor_index(dM, d, i, j, k, di, dj, dk):
-    if dM[i, j, k, d] >= 0.0:
+def _donor_index(flux, i, j, k, di, dj, dk):
+    """(donor cell, sign of its slope term) of the face below cell (i, j, k) along the axis of
+    the unit offset (di, dj, dk), whose mass flux is ``flux`` (a scalar: numba increments and
+    decrements every array passed to an inlined helper at each call)."""
+    if flux >= 0.0:
         return i - di, j - dj, k - dk, 1.0
     return i, j, k, -1.0
 
@@ -59,9 +62,9 @@ def transport_fractions(rho, X, dM, volume, ghosts, limiter, transported, X_new)
                 net += dM[i + di, j + dj, k + dk, d] - dM[i, j, k, d]
                 flow[t, 0] = dM[i, j, k, d]
                 flow[t, 1] = dM[i + di, j + dj, k + dk, d]
-                a, b, e, sh = _donor_index(dM, d, i + di, j + dj, k + dk, di, dj, dk)
+                a, b, e, sh = _donor_index(flow[t, 1], i + di, j + dj, k + dk, di, dj, dk)
                 donor[t, 1, 0], donor[t, 1, 1], donor[t, 1, 2], sign[t, 1] = a, b, e, sh
-                a, b, e, sl = _donor_index(dM, d, i, j, k, di, dj, dk)
+                a, b, e, sl = _donor_index(flow[t, 0], i, j, k, di, dj, dk)
                 donor[t, 0, 0], donor[t, 0, 1], donor[t, 0, 2], sign[t, 0] = a, b, e, sl
             new_mass = mass - net
             for q in range(nc):
