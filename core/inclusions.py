@@ -322,7 +322,7 @@ class Inclusions:
             self.weights = np.zeros((n, self.corners))
             self.count = np.zeros(n, dtype=np.int64)
         K.locate(P.pos, P.alive, self.lower, sim.inv_dx, sim.grid.ghosts, sim.boundary_kinds, sim.grid.shape, self.cells, self.raw, self.weights, self.count)
-        K.sort_into_slabs(self.count, self.raw, self.slab_axis, self.slab_width, self.slab_start, self.order)
+        K.sort_into_slabs(self.count, self.raw, self.slab_axis, self.slab_width, self.slab_edge, self.slab_start, self.order)
         self.located = P
 
     def _located(self, sim, P: Particles) -> tuple:

@@ -121,24 +121,25 @@ def _locate_chunk(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, w
 
 
 @cell_kernel(NJIT)
-def sort_into_slabs(count, raw, axis, width, start, order):
+def sort_into_slabs(count, raw, axis, width, edge, start, order):
     """Counting sort of the live particles (``count`` > 0, :func:`locate`) into slabs of
     ``width`` cells along ``axis`` by the padded index of their lowest cloud-in-cell corner
-    (unfolded, ``raw``): slab ``s`` holds ``order[start[s]:start[s + 1]]``, in increasing
-    particle index."""
+    (unfolded, ``raw``), the slabs in the order the deposits run them (:func:`_slab_rank`):
+    the slab of rank r holds ``order[start[r]:start[r + 1]]``, in increasing particle index.
+    ``edge``: the first and the last edge slab."""
     nsl = start.size - 1
     start[:] = 0
     for p in range(count.size):
         if count[p]:
-            start[_slab(raw[p, 0, axis], width, nsl) + 1] += 1
-    for s in range(nsl):
-        start[s + 1] += start[s]
+            start[_slab_rank(_slab(raw[p, 0, axis], width, nsl), edge[0], edge[1]) + 1] += 1
+    for r in range(nsl):
+        start[r + 1] += start[r]
     fill = start[:-1].copy()
     for p in range(count.size):
         if count[p]:
-            s = _slab(raw[p, 0, axis], width, nsl)
-            order[fill[s]] = p
-            fill[s] += 1
+            r = _slab_rank(_slab(raw[p, 0, axis], width, nsl), edge[0], edge[1])
+            order[fill[r]] = p
+            fill[r] += 1
 
 
 @njit(**INLINE)
@@ -147,20 +148,47 @@ def _slab(b, width, nsl):
 
 
 @njit(**INLINE)
-def _slab_colour(start, edge, colour):
-    """(first slab, count, tasks) of the interior slabs of parity ``colour`` (slabs strictly
-    between the edge slabs ``edge[0]`` and ``edge[1]``), taken two apart, and the number of
-    parallel tasks they are run in (:func:`_slab_task`)."""
-    first = edge[0] + 1 + colour
-    count = max(0, (edge[1] - first + 1) // 2)
-    return first, count, min(count, SLAB_TASKS)
+def _parity_counts(edge0, edge1):
+    """Numbers of interior slabs (strictly between the edge slabs) of parity 0 and 1."""
+    inner = max(0, edge1 - edge0 - 1)
+    return (inner + 1) // 2, inner // 2
 
 
 @njit(**INLINE)
-def _slab_task(first, count, tasks, t):
-    """(first slab, number of slabs) of task ``t``: consecutive slabs of one parity (stride 2)."""
-    lo = t * count // tasks
-    return first + 2 * lo, (t + 1) * count // tasks - lo
+def _slab_rank(s, edge0, edge1):
+    """Where the deposits run slab ``s``: first the interior slabs of parity 0 (edge0 + 1,
+    edge0 + 3, ...), then those of parity 1, then the edge slabs (``s <= edge0`` or ``s >=
+    edge1``, whose shares may fold across periodic sides), each group in increasing order."""
+    n0, n1 = _parity_counts(edge0, edge1)
+    if edge0 < s < edge1:
+        k = s - edge0 - 1
+        return k // 2 if k % 2 == 0 else n0 + k // 2
+    if s <= edge0:
+        return n0 + n1 + s
+    return n0 + n1 + edge0 + 1 + s - max(edge1, edge0 + 1)
+
+
+@njit(**INLINE)
+def _slab_colour(edge, colour):
+    """(rank of the first slab, count, tasks) of the interior slabs of parity ``colour``,
+    and the number of parallel tasks they are run in (:func:`_slab_task`)."""
+    n0, n1 = _parity_counts(edge[0], edge[1])
+    count = n1 if colour else n0
+    return (n0 if colour else 0), count, min(count, SLAB_TASKS)
+
+
+@njit(**INLINE)
+def _slab_task(start, base, count, tasks, t):
+    """Positions in ``order`` (lo, hi) of the particles of task ``t``: consecutive slabs of one
+    parity, whose particles are contiguous in ``order`` (:func:`sort_into_slabs`)."""
+    return start[base + t * count // tasks], start[base + (t + 1) * count // tasks]
+
+
+@njit(**INLINE)
+def _edge_slabs(start, edge):
+    """Positions in ``order`` (lo, hi) of the particles of the edge slabs (run last, in order)."""
+    n0, n1 = _parity_counts(edge[0], edge[1])
+    return start[n0 + n1], start[start.size - 1]
 
 
 @njit(**INLINE)
@@ -195,13 +223,12 @@ def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count,
             for i in range(ghosts[0], n0 - ghosts[0]):
                 kin[i, j, k] = _half_square(Wb[i, j, k, 0], Wb[i, j, k, 1] if nd > 1 else 0.0, Wb[i, j, k, 2] if nd > 2 else 0.0)
     for colour in range(2):
-        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        base, n_slabs, tasks = _slab_colour(edge, colour)
         for t in prange(tasks):
-            s0, ns = _slab_task(first, n_slabs, tasks, t)
-            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s0, 2, ns)
-    for s in range(start.size - 1):
-        if s <= edge[0] or s >= edge[1]:
-            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, np.int64(s), 1, 1)
+            lo, hi = _slab_task(start, base, n_slabs, tasks, t)
+            _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, order, lo, hi)
+    first, last = _edge_slabs(start, edge)
+    _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, order, first, last)
     for r in prange(n1 * n2):
         j, k = r % n1, r // n1
         if not (ghosts[1] <= j < n1 - ghosts[1] and ghosts[2] <= k < n2 - ghosts[2]):
@@ -228,27 +255,25 @@ def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count,
 
 
 @njit(**NJIT)
-def _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, start, order, s0, stride, ns):
-    """Slabs ``s0 + stride u`` (u < ``ns``) of :func:`share_work`: each particle gains its
-    cells' work (read from the fields, not from ``acc``), then adds its mass and energy to ``acc``."""
-    for u in range(ns):
-        s = s0 + stride * u
-        for n in range(start[s], start[s + 1]):
-            p = order[n]
-            work = 0.0
-            for c in range(count[p]):
-                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-                work += wts[p, c] * rho[i, j, k] * (Eb[i, j, k] - kin[i, j, k] - e[i, j, k])
-            e_p = 0.0
-            for a in range(2):
-                ma = _phase_mass(mass[p], frac[p], a)
-                if ma > 0.0:
-                    en[p, a] += work * v[p, a]
-                    e_p += ma * en[p, a]
-            for c in range(count[p]):
-                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-                acc[i, j, k, 0] += wts[p, c] * mass[p]
-                acc[i, j, k, 1] += wts[p, c] * (e_p + mass[p] * kin[i, j, k])
+def _share_work_slab(rho, Eb, e, kin, mass, frac, v, en, cells, wts, count, acc, order, lo, hi):
+    """The particles ``order[lo:hi]`` of :func:`share_work`: each gains its cells' work (read
+    from the fields, not from ``acc``), then adds its mass and energy to ``acc``."""
+    for n in range(lo, hi):
+        p = order[n]
+        work = 0.0
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            work += wts[p, c] * rho[i, j, k] * (Eb[i, j, k] - kin[i, j, k] - e[i, j, k])
+        e_p = 0.0
+        for a in range(2):
+            ma = _phase_mass(mass[p], frac[p], a)
+            if ma > 0.0:
+                en[p, a] += work * v[p, a]
+                e_p += ma * en[p, a]
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            acc[i, j, k, 0] += wts[p, c] * mass[p]
+            acc[i, j, k, 1] += wts[p, c] * (e_p + mass[p] * kin[i, j, k])
 
 
 @cell_kernel(PARALLEL)
@@ -311,29 +336,26 @@ def deposit_moved(mass, cells, wts, count, acc, start, order, edge, scratch):
     energy per cell."""
     acc[...] = 0.0
     for colour in range(2):
-        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        base, n_slabs, tasks = _slab_colour(edge, colour)
         for t in prange(tasks):
-            s0, ns = _slab_task(first, n_slabs, tasks, t)
-            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s0, 2, ns)
-    for s in range(start.size - 1):
-        if s <= edge[0] or s >= edge[1]:
-            _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, np.int64(s), 1, 1)
+            lo, hi = _slab_task(start, base, n_slabs, tasks, t)
+            _deposit_moved_slab(mass, cells, wts, count, acc, order, scratch, lo, hi)
+    first, last = _edge_slabs(start, edge)
+    _deposit_moved_slab(mass, cells, wts, count, acc, order, scratch, first, last)
 
 
 @njit(**NJIT)
-def _deposit_moved_slab(mass, cells, wts, count, acc, start, order, scratch, s0, stride, ns):
+def _deposit_moved_slab(mass, cells, wts, count, acc, order, scratch, lo, hi):
     nd = acc.shape[3] - 2
-    for u in range(ns):
-        s = s0 + stride * u
-        for n in range(start[s], start[s + 1]):
-            p = order[n]
-            for c in range(count[p]):
-                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-                w = wts[p, c]
-                acc[i, j, k, 0] += w * mass[p]
-                for d in range(nd):
-                    acc[i, j, k, 1 + d] += w * mass[p] * scratch[p, d]
-                acc[i, j, k, 1 + nd] += w * scratch[p, 3]
+    for n in range(lo, hi):
+        p = order[n]
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            w = wts[p, c]
+            acc[i, j, k, 0] += w * mass[p]
+            for d in range(nd):
+                acc[i, j, k, 1 + d] += w * mass[p] * scratch[p, d]
+            acc[i, j, k, 1 + nd] += w * scratch[p, 3]
 
 
 @cell_kernel(PARALLEL)
@@ -385,34 +407,31 @@ def deposit_slots(rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, cou
                     X[i, j, k, nm + m] = 0.0
                     X[i, j, k, 2 * nm + m] = 0.0
     for colour in range(2):
-        first, n_slabs, tasks = _slab_colour(start, edge, colour)
+        base, n_slabs, tasks = _slab_colour(edge, colour)
         for t in prange(tasks):
-            s0, ns = _slab_task(first, n_slabs, tasks, t)
-            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s0, 2, ns)
-    for s in range(start.size - 1):
-        if s <= edge[0] or s >= edge[1]:
-            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, np.int64(s), 1, 1)
+            lo, hi = _slab_task(start, base, n_slabs, tasks, t)
+            _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, order, mask, lo, hi)
+    first, last = _edge_slabs(start, edge)
+    _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, order, mask, first, last)
 
 
 @njit(**NJIT)
-def _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, start, order, mask, s0, stride, ns):
+def _deposit_slots_slab(rho, X, mass, frac, v, en, mat, prod, cells, wts, count, volume, order, mask, lo, hi):
     nm = X.shape[3] // 3
-    for u in range(ns):
-        s = s0 + stride * u
-        for n in range(start[s], start[s + 1]):
-            p = order[n]
-            for c in range(count[p]):
-                i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
-                if not mask[i, j, k]:
-                    continue
-                share = wts[p, c] / (rho[i, j, k] * volume[i])
-                for a in range(2):
-                    ma = _phase_mass(mass[p], frac[p], a)
-                    if ma > 0.0:
-                        m = mat[p] if a == 0 else prod[p]
-                        X[i, j, k, m] += ma * share
-                        X[i, j, k, nm + m] += ma * v[p, a] * share
-                        X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
+    for n in range(lo, hi):
+        p = order[n]
+        for c in range(count[p]):
+            i, j, k = cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]
+            if not mask[i, j, k]:
+                continue
+            share = wts[p, c] / (rho[i, j, k] * volume[i])
+            for a in range(2):
+                ma = _phase_mass(mass[p], frac[p], a)
+                if ma > 0.0:
+                    m = mat[p] if a == 0 else prod[p]
+                    X[i, j, k, m] += ma * share
+                    X[i, j, k, nm + m] += ma * v[p, a] * share
+                    X[i, j, k, 2 * nm + m] += ma * en[p, a] * share
 
 
 @cell_kernel(NJIT)
