@@ -192,3 +192,36 @@ def test_phase_diagrams_need_inclusions():
     with pytest.raises(SceneError) as info:
         shockmix.Simulation(shockmix.load_scene(scene))
     assert info.value.key == "phase_diagrams"
+
+
+def test_cloud_in_cell_cells_reproduce_positions_and_fold_into_the_interior():
+    """``locate`` on a 2D grid (periodic x, reflective y), particles anywhere including the
+    edge half-cells: the weights sum to 1, the raw cells' centres averaged with them give the
+    particle's position (linear interpolation is exact for linear functions), and every folded
+    cell is interior, the periodic image or the mirror of its raw cell."""
+    from shockmix.kernels.boundary import PERIODIC, REFLECTIVE
+    from shockmix.kernels.particles import locate
+
+    g, n, h = 2, (8, 5), (0.5, 0.25)
+    shape = (n[0] + 2 * g, n[1] + 2 * g, 1)
+    kinds = np.array([[PERIODIC, PERIODIC], [REFLECTIVE, REFLECTIVE], [0, 0]], dtype=np.int64)
+    rng = np.random.default_rng(3)
+    pos = np.zeros((500, 3))
+    pos[:, 0], pos[:, 1] = rng.uniform(0.0, n[0] * h[0], 500), rng.uniform(0.0, n[1] * h[1], 500)
+    alive = np.ones(500, np.bool_)
+    alive[7] = False
+    cells, raw = np.zeros((500, 4, 3), np.int64), np.zeros((500, 4, 3), np.int64)
+    wts, count = np.zeros((500, 4)), np.zeros(500, np.int64)
+    locate(pos, alive, np.zeros(3), np.array([1 / h[0], 1 / h[1], 0.0]), np.array([g, g, 0]), kinds, shape, cells, raw, wts, count)
+    live = alive.nonzero()[0]
+    assert count[7] == 0 and np.all(count[live] == 4)
+    assert np.abs(wts[live].sum(axis=1) - 1.0).max() < 4e-16
+    for d in range(2):
+        centre = (raw[live, :, d] - g + 0.5) * h[d]
+        assert np.abs((wts[live] * centre).sum(axis=1) - pos[live, d]).max() < 1e-14
+        assert np.all((cells[live, :, d] >= g) & (cells[live, :, d] < g + n[d]))
+    # periodic x: the image; reflective y: the nearest interior cell (both occur here)
+    assert (raw[live, :, 0] != cells[live, :, 0]).any() and (raw[live, :, 1] != cells[live, :, 1]).any()
+    wrapped = np.where(raw[live, :, 0] < g, raw[live, :, 0] + n[0], np.where(raw[live, :, 0] >= g + n[0], raw[live, :, 0] - n[0], raw[live, :, 0]))
+    assert np.array_equal(cells[live, :, 0], wrapped)
+    assert np.array_equal(cells[live, :, 1], np.clip(raw[live, :, 1], g, g + n[1] - 1))
