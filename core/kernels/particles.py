@@ -112,9 +112,9 @@ def _locate_chunk(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, w
                     cells[p, c, 0] = h0 if c0 else l0
                     cells[p, c, 1] = h1 if c1 else l1
                     cells[p, c, 2] = h2 if c2 else l2
-                    raw[p, c, 0] = b0 + c0 if g0 else 0
-                    raw[p, c, 1] = b1 + c1 if g1 else 0
-                    raw[p, c, 2] = b2 + c2 if g2 else 0
+                    raw[p, c, 0] = b0 + c0  # b and c are 0 on an inactive axis
+                    raw[p, c, 1] = b1 + c1
+                    raw[p, c, 2] = b2 + c2
                     wts[p, c] = weight
                     c += 1
         count[p] = c
