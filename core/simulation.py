@@ -25,6 +25,7 @@ from .kernels.boundary import BOUNDARY_CODES, TRANSMISSIVE, fill_ghosts
 from .kernels.boundary_flux import boundary_outflow
 from .kernels.fields import internal_energy, max_signal_rate, totals
 from .kernels.muscl import heun_average
+from .kernels.options import ONE_THREAD, one_thread
 from .kernels.reconstruction import LIMITERS
 from .kernels.transport_fractions import heun_average_fractions
 from .mixture import COUNT_KEYS, STAT_KEYS, Mixture, needs_mixture, used_materials
@@ -433,26 +434,29 @@ class Simulation:
         cells run on one thread (a loop of steps is cheaper inside :meth:`threads`)."""
         start = time.perf_counter()
         try:
-            if not self.serial or numba.get_num_threads() == 1:
+            if ONE_THREAD[0] or not self._one_thread():
                 return self._step()
-            with self.threads():
+            with one_thread():
                 return self._step()
         finally:
             self.wall += time.perf_counter() - start
 
     @contextlib.contextmanager
     def threads(self):
-        """Context in which this simulation's kernels use the threads it should: one on grids
-        below :data:`SERIAL_CELLS` cells, numba's setting otherwise (restored on exit)."""
-        if not self.serial:
+        """Context in which this simulation's kernels use the threads it should: one, with the
+        serial twins of the parallel kernels (:func:`~shockmix.kernels.options.one_thread`), on
+        grids below :data:`SERIAL_CELLS` cells or where numba has one thread; numba's setting
+        otherwise (restored on exit)."""
+        if ONE_THREAD[0] or not self._one_thread():
             yield
             return
-        outer = numba.get_num_threads()
-        numba.set_num_threads(1)
-        try:
+        with one_thread():
             yield
-        finally:
-            numba.set_num_threads(outer)
+
+    def _one_thread(self) -> bool:
+        """Whether this simulation steps on one thread: below :data:`SERIAL_CELLS` cells, or where
+        numba has one."""
+        return self.serial or numba.get_num_threads() == 1
 
     def _step(self) -> float:
         stop = self.next_stop()

@@ -76,8 +76,9 @@ def _flagship_2d_digest() -> tuple[str, int]:
 
 def test_one_and_two_threads_are_bit_identical(monkeypatch):
     """The 2D flagship with inclusions and phase change, coarse, to 2 us, threaded even on
-    this small grid: every field and every particle array equal bit for bit at 1 and 2
-    threads (numba's thread count set in turn in this process)."""
+    this small grid: every field and every particle array equal bit for bit at 1 thread
+    (the serial twins of the parallel kernels) and 2 threads (numba's thread count set in
+    turn in this process)."""
     import numba
 
     import shockmix.simulation as S
@@ -106,13 +107,15 @@ for _ in range(3):
     sim.step()
 misses, hits = 0, 0
 import sys
+from shockmix.kernels.options import TwinKernel
 for name, mod in list(sys.modules.items()):
     if not name.startswith("shockmix"):  # shockmix, its plugins and the generated modules
         continue
-    for obj in list(vars(mod).values()):
-        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj._cache.__class__.__name__ != "NullCache":
-            misses += sum(obj.stats.cache_misses.values())
-            hits += sum(obj.stats.cache_hits.values())
+    for value in list(vars(mod).values()):
+        for obj in value.dispatchers if isinstance(value, TwinKernel) else (value,):  # its parallel and serial twins
+            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj._cache.__class__.__name__ != "NullCache":
+                misses += sum(obj.stats.cache_misses.values())
+                hits += sum(obj.stats.cache_hits.values())
 print(json.dumps({"misses": misses, "hits": hits, "generated": sim.mixture.compiled.__name__}))
 """
 
@@ -244,6 +247,7 @@ def test_1d_2d_and_mixture_fields_share_one_layout():
     typed Fortran-ordered: numba would type a 1D grid's (n, 1, 1) fields 'C' and compile,
     cache and load each kernel once per layout (and once more for their mix)."""
     from shockmix.kernels import boundary, fields, split_step
+    from shockmix.kernels.options import TwinKernel
 
     for scene in ("sod", "sedov-2d", "water-air-shock-tube"):
         sim = shockmix.Simulation(shockmix.load_scene(scene, ["run.max_steps=2"]))
@@ -251,9 +255,11 @@ def test_1d_2d_and_mixture_fields_share_one_layout():
     kernels = (split_step.euler_stage, split_step.lagrange_stage, split_step.final_stage, boundary.fill_ghosts, fields.totals,
                fields.max_signal_rate)
     for kernel in kernels:
-        fields_c = [t for sig in kernel.signatures for t in sig if getattr(t, "ndim", 0) >= 3 and t.layout == "C"]
-        assert not fields_c, (kernel.py_func.__name__, fields_c)
-    assert len(split_step.euler_stage.signatures) == 1 and len(fields.totals.signatures) == 1
+        for twin in kernel.dispatchers if isinstance(kernel, TwinKernel) else (kernel,):
+            fields_c = [t for sig in twin.signatures for t in sig if getattr(t, "ndim", 0) >= 3 and t.layout == "C"]
+            assert not fields_c, (twin.py_func.__qualname__, fields_c)
+    # the three scenes step on one thread: the serial twin of a parallel kernel
+    assert len(split_step.euler_stage.serial.signatures) == 1 and len(fields.totals.signatures) == 1
 
 
 def _cache_file(tmp_path, monkeypatch, stamp):

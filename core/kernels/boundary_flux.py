@@ -23,7 +23,7 @@ radian in curvilinear grids).
 from .boundary import PERIODIC
 from .muscl import _acoustic_face, _face_values
 from .options import NJIT, cell_kernel
-from .split_step import _donor, _face_area, _offset, viscous_pressure
+from .split_step import _donor, _face_area, _offset, viscosity, viscous_pressure
 
 
 @cell_kernel(NJIT)
@@ -35,6 +35,7 @@ def boundary_outflow(rho, W, p, c, cs, Wb, Eb, dM, u_face, e_face, area0, area1,
     fluxes; ``limiter < 0`` selects order 1 (``u_face``, ``e_face`` unused), otherwise order 2.
     Summed in a fixed order (no threads), reproducible bit for bit."""
     nd = W.shape[3]
+    visc = viscosity(av)
     for d in range(3):
         g = ghosts[d]
         if g == 0:
@@ -53,18 +54,18 @@ def boundary_outflow(rho, W, p, c, cs, Wb, Eb, dM, u_face, e_face, area0, area1,
                 for j in range(lo[1], hi[1]):
                     for i in range(lo[0], hi[0]):
                         iL, jL, kL = i - di, j - dj, k - dk
-                        area = _face_area(area0, area1, area2, d, i)
+                        area = _face_area(d, area0[i], area1[i], area2[i])
                         m = dM[i, j, k, d]
                         if limiter < 0:
-                            pf = 0.5 * (p[iL, jL, kL] + p[i, j, k]) + viscous_pressure(rho, c, W, d, iL, jL, kL, i, j, k, av)
+                            pf = 0.5 * (p[iL, jL, kL] + p[i, j, k]) + viscous_pressure(W[i, j, k, d] - W[iL, jL, kL, d], rho[iL, jL, kL], rho[i, j, k], c[iL, jL, kL], c[i, j, k], visc)
                             wf = 0.5 * (W[iL, jL, kL, d] + W[i, j, k, d])
-                            a, b, e = _donor(dM, d, i, j, k, di, dj, dk)
+                            a, b, e = _donor(m, i, j, k, di, dj, dk)
                             Ed = Eb[a, b, e]
                             w0 = Wb[a, b, e, 0]
                             w1 = Wb[a, b, e, 1] if nd > 1 else 0.0
                             w2 = Wb[a, b, e, 2] if nd > 2 else 0.0
                         else:
-                            pf, wf, q = _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, i, j, k, di, dj, dk, limiter, av)
+                            pf, wf, q = _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, i, j, k, di, dj, dk, limiter, visc)
                             pf += q
                             Ed, w0, w1, w2 = _face_values(W, dM, u_face, e_face, d, i, j, k, di, dj, dk, limiter, nd)
                         out[0] += s * m

@@ -60,7 +60,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, prange
 
-from .options import INLINE, KERNEL, NJIT, chunked
+from .options import INLINE, INLINE_KERNEL, KERNEL, NJIT, chunked
 
 
 #: mass fraction (relative to the cell's sum) at or below which a constituent is a trace
@@ -240,7 +240,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     ``void_step`` built on it (:func:`.tension.tension_kernels`; see the module docstring and
     :mod:`shockmix.specialise`, which calls this in the module it generates and caches)."""
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def _share_energy(prms, n, mat, Y, v0, e0, v, de, work):
         """The predictor energies: the cell's energy change since the last equilibrium, ``de`` (the
         Euler stage's work, transport), goes to the constituents in proportion to their volumes,

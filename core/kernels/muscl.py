@@ -50,9 +50,9 @@ L1(rho) = 8.50e-4.
 
 from numba import njit, prange
 
-from .options import INLINE, PARALLEL, cell_kernel
+from .options import INLINE, PARALLEL, PARALLEL_ONLY, cell_kernel
 from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
-from .split_step import _face_area, _offset, face_areas, hoop_viscosity, n_rows, pressure_force, row, transported, viscous_pressure
+from .split_step import _face_area, _offset, face_areas, hoop_viscosity, n_rows, pressure_force, row, transported, viscosity, viscous_pressure
 
 @njit(**INLINE)
 def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
@@ -94,7 +94,7 @@ def _acoustic_face(p, rho, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, limi
     states, and the artificial viscous pressure q of the face (added to p_f)."""
     z = _impedance(rho, c, iL, jL, kL, iR, jR, kR)
     pf, uf, _, _ = _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter)
-    return pf, uf, viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av)
+    return pf, uf, viscous_pressure(W[iR, jR, kR, d] - W[iL, jL, kL, d], rho[iL, jL, kL], rho[iR, jR, kR], c[iL, jL, kL], c[iR, jR, kR], av)
 
 
 @njit(**INLINE)
@@ -108,13 +108,14 @@ def star_density(rK, x):
     return rK / (1.0 - x * (1.0 - 0.5 * x))
 
 
-@cell_kernel(PARALLEL)
+@cell_kernel(PARALLEL_ONLY)
 def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, av, limiter, Wb, Eb):
     """Stage 1, second order: pressure forces with the sampled acoustic face states (viscosity
     and axis cell as in :func:`.split_step.euler_stage`)."""
     n0, n1 = rho.shape[0], rho.shape[1]
     g0 = ghosts[0]
     nd = W.shape[3]
+    visc = viscosity(av)
     for r in prange(n_rows(rho.shape, ghosts)):
         j, k = row(r, ghosts, n1)
         for i in range(g0, n0 - g0):
@@ -126,9 +127,9 @@ def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, a
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
-                p_lo, w_lo, q_lo = _acoustic_face(p, rho, c, cs, W, d, i - di, j - dj, k - dk, i, j, k, di, dj, dk, limiter, av)
-                p_hi, w_hi, q_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, av)
+                a_lo, a_hi = face_areas(d, area0[i], area0[i + 1], area1[i], area2[i])
+                p_lo, w_lo, q_lo = _acoustic_face(p, rho, c, cs, W, d, i - di, j - dj, k - dk, i, j, k, di, dj, dk, limiter, visc)
+                p_hi, w_hi, q_hi = _acoustic_face(p, rho, c, cs, W, d, i, j, k, i + di, j + dj, k + dk, di, dj, dk, limiter, visc)
                 p_lo += q_lo
                 p_hi += q_hi
                 Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p[i, j, k] + hoop_viscosity(q_lo, q_hi, a_lo), a_lo, a_hi)
@@ -136,7 +137,7 @@ def euler_stage2(rho, W, E, p, c, cs, volume, area0, area1, area2, ghosts, dt, a
             Eb[i, j, k] = E[i, j, k] - scale * dE
 
 
-@cell_kernel(PARALLEL)
+@cell_kernel(PARALLEL_ONLY)
 def lagrange_stage2(rho, W, e, p, c, cs, area0, area1, area2, ghosts, dt, limiter, single, dM, u_face, e_face):
     """Stage 2, second order: mass fluxes ``dM = rho_f u_f A dt`` with the face velocity
     and the upwind star density of the sampled acoustic Riemann problem; the donor's
@@ -164,7 +165,7 @@ def lagrange_stage2(rho, W, e, p, c, cs, area0, area1, area2, ghosts, dt, limite
                     rK = rho[a, b, q] + s * half_slope(rho, a, b, q, di, dj, dk, limiter)
                     eK = e[a, b, q] + s * half_slope(e, a, b, q, di, dj, dk, limiter)
                 rd = star_density(rK, x) if single else rK  # see the module's docstring
-                dM[i, j, k, d] = rd * uf * _face_area(area0, area1, area2, d, i) * dt
+                dM[i, j, k, d] = rd * uf * _face_area(d, area0[i], area1[i], area2[i]) * dt
                 u_face[i, j, k, d] = uf
                 e_face[i, j, k, d] = eK + pK / (rK * rK) * (rd - rK)
 
@@ -188,7 +189,7 @@ def _face_values(W, dM, u_face, e_face, d, i, j, k, di, dj, dk, limiter, nd):
     return e_face[i, j, k, d] + 0.5 * (w0 * w0 + w1 * w1 + w2 * w2), w0, w1, w2
 
 
-@cell_kernel(PARALLEL)
+@cell_kernel(PARALLEL_ONLY)
 def final_stage2(rho, Wb, Eb, W, dM, u_face, e_face, volume, ghosts, limiter, rho_new, W_new, E_new, worst):
     """Stage 3, second order: transport of the donor values of the Lagrange stage's face
     states (:func:`_face_values`) by the mass fluxes. Returns the largest outflow fraction of a cell's

@@ -2,13 +2,18 @@
 
 ``NJIT`` kernels are cached on disk (:mod:`shockmix.jitcache`: ``SHOCKMIX_CACHE_DIR``
 relocates the cache); ``PARALLEL`` kernels split their outer loop over numba's threads
-(``NUMBA_NUM_THREADS``). ``error_model="numpy"`` lets a division by zero give inf/nan,
-which the step's admissibility checks catch, instead of raising inside a kernel.
+(``NUMBA_NUM_THREADS``) and run a serial twin inside :func:`one_thread` (:class:`TwinKernel`).
+``error_model="numpy"`` lets a division by zero give inf/nan, which the step's
+admissibility checks catch, instead of raising inside a kernel.
 """
 
+import contextlib
+import functools
 import math
 import os
+from types import FunctionType
 
+import numba
 from numba import config, njit
 from numba.core import types
 from numba.core.registry import CPUDispatcher
@@ -23,6 +28,12 @@ os.environ.setdefault("GOMP_SPINCOUNT", "10000")
 
 NJIT = dict(cache=True, nogil=True, error_model="numpy")
 PARALLEL = dict(NJIT, parallel=True)
+#: a parallel kernel without a serial twin (:class:`TwinKernel`): one whose loops call inlined
+#: helpers that take arrays (the order-2 reconstruction), which cost more in serial code than
+#: numba's parallel launch (numba counts references of those arrays at every call there, and
+#: not inside a parallel loop: Sod order 2, 600 cells, Euler stage 31 us parallel on one thread
+#: against 69 us serial)
+PARALLEL_ONLY = dict(PARALLEL, twin=False)
 #: small helpers called from inside kernels, inlined into their callers by numba
 INLINE = dict(NJIT, inline="always")
 
@@ -58,17 +69,68 @@ class CellKernel(CPUDispatcher):
         return entry
 
 
+#: ``ONE_THREAD[0]`` is True while the kernels run on one thread (:func:`one_thread`): a
+#: :class:`TwinKernel` then runs its serial twin
+ONE_THREAD = [False]
+
+
+@contextlib.contextmanager
+def one_thread():
+    """Context in which numba runs on one thread and every :data:`PARALLEL` kernel runs its
+    serial twin (both restored on exit)."""
+    outer, before = numba.get_num_threads(), ONE_THREAD[0]
+    numba.set_num_threads(1)
+    ONE_THREAD[0] = True
+    try:
+        yield
+    finally:
+        ONE_THREAD[0] = before
+        numba.set_num_threads(outer)
+
+
+class TwinKernel:
+    """A :data:`PARALLEL` cell kernel and its serial twin, the same source compiled without
+    ``parallel=True`` (and cached under its own name, ``<name>_serial``), which it runs inside
+    :func:`one_thread`. numba launches every parallel loop through its threading layer even
+    on one thread: 4.3 us per loop on the 2-core CI machine, some 30 loops in a step of the 1D
+    flagship (a sixth of its 1.2 ms). Both compile lazily: a process compiles only the twin
+    it runs. Called from Python only (numba cannot type this object)."""
+
+    def __init__(self, py_func, options):
+        self.parallel = _dispatcher(py_func, options)
+        twin = FunctionType(py_func.__code__, py_func.__globals__, py_func.__name__, py_func.__defaults__, py_func.__closure__)
+        twin.__qualname__ = f"{py_func.__qualname__}_serial"
+        twin.__doc__ = py_func.__doc__
+        self.serial = _dispatcher(twin, {key: value for key, value in options.items() if key != "parallel"})
+        self.py_func = py_func
+        functools.update_wrapper(self, py_func)
+
+    @property
+    def dispatchers(self):
+        return self.parallel, self.serial
+
+    def __call__(self, *args):
+        return (self.serial if ONE_THREAD[0] else self.parallel)(*args)
+
+
+def _dispatcher(py_func, options):
+    targetoptions = {key: value for key, value in options.items() if key not in ("cache", "twin")}
+    kernel = CellKernel(py_func=py_func, locals={}, targetoptions=dict(targetoptions, nopython=True))
+    if options.get("cache"):
+        kernel.enable_caching()
+    return kernel
+
+
 def cell_kernel(options):
-    """Decorator: a :class:`CellKernel` with numba ``options`` (:data:`NJIT` or :data:`PARALLEL`)."""
+    """Decorator: a :class:`CellKernel` with numba ``options`` (:data:`NJIT`,
+    :data:`PARALLEL_ONLY`), or a :class:`TwinKernel` of two (:data:`PARALLEL`)."""
 
     def wrap(py_func):
         if config.DISABLE_JIT:
             return py_func
-        targetoptions = {key: value for key, value in options.items() if key != "cache"}
-        kernel = CellKernel(py_func=py_func, locals={}, targetoptions=dict(targetoptions, nopython=True))
-        if options.get("cache"):
-            kernel.enable_caching()
-        return kernel
+        if options.get("parallel") and options.get("twin", True):
+            return TwinKernel(py_func, options)
+        return _dispatcher(py_func, options)
 
     return wrap
 
@@ -76,6 +138,9 @@ def cell_kernel(options):
 #: kernels built inside a factory (see :mod:`shockmix.specialise`): compiled and cached as part
 #: of the generated kernel that calls them
 KERNEL = dict(nogil=True, error_model="numpy")
+#: a factory-built kernel inlined into its callers (numba IR): a small kernel called once per cell
+#: on the hot path, whose array arguments would otherwise cost a reference-count pair each per call
+INLINE_KERNEL = dict(KERNEL, inline="always")
 
 
 @njit(**NJIT)

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from .mixture import CONVERGED, UNCONVERGED, bisection_point
-from .options import KERNEL
+from .options import INLINE_KERNEL, KERNEL
 
 EPS = 2.220446049250313e-16
 #: tolerance and iteration limit of the per-phase volume solve
@@ -39,6 +39,11 @@ def _next(p, p_newton, lo, hi, scale):
 NEWTON_MAX = 12
 #: step halvings of the direct Newton solve when an iterate leaves the admissible states
 NEWTON_HALVINGS = 4
+#: bound of the phase-pressure curvature along the step, |d^2 p_a / dv_a^2| v_a / (2 |dp_a / dv_a|)
+#: = (1 + K') / 2 on an isentrope whose bulk modulus K grows as K' p: 4 covers K' <= 7 (metals
+#: 4-6, carbon 3.8-3.9, gases gamma + 1 <= 2.7); a step this bounds to a quarter of the
+#: tolerance ends the Newton solve without a further evaluation
+CURVATURE = 4.0
 
 
 def state_dispatcher(P, C2, G, S=None):
@@ -126,7 +131,7 @@ def relaxation_kernels(P, C2, G, S=None):
     S = state_dispatcher(P, C2, G, S)
     phase_volume = phase_volume_kernel(S)
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def relax_newton(prms, n, mat, Y, v0, e0, v, tol, max_iter, v_out, e_out):
         """Newton's method on all ``n + 1`` unknowns ``(v_a, p)`` at once: per phase
         ``f_a = p_a(1/v_a, e0_a - p (v_a - v0_a)) - p`` with ``df_a/dv_a = A_a = -rho_a^2 c_a^2 +
@@ -139,9 +144,13 @@ def relaxation_kernels(P, C2, G, S=None):
         predictor; a cell already in equilibrium costs one). Converged when the phase pressures
         agree to ``tol/4`` of ``max(|p|, 1e-6 max rho_a c_a^2)`` or to their round-off
         ``16 eps max rho_a c_a^2``, and the volume constraint holds as in :func:`relax_bracketed`;
-        steps are halved while they leave the admissible volumes; at most ``min(NEWTON_MAX, max_iter)``
-        iterations. Returns (p, iterations, converged); on False the bracketed solve takes over."""
-        # f_a / A_a, B_a / A_a; the predictor's p_a, c_a^2, Gamma_a (the first iteration's)
+        or, after a full step, when the step's second-order remainder bounds the phase pressures'
+        spread by a quarter of that (:data:`CURVATURE`): the iterate is then not evaluated again
+        (the caller evaluates the phases' final states). Steps are halved while they leave the
+        admissible volumes; at most ``min(NEWTON_MAX, max_iter)`` iterations (evaluations).
+        Returns (p, iterations, converged); on False the bracketed solve takes over."""
+        # f_a / A_a, B_a / A_a; the predictor's p_a, c_a^2, Gamma_a (the first iteration's), where
+        # each iteration then keeps A_a and rho_a Gamma_a
         work = np.empty(5 * n)
         p = 0.0
         for a in range(n):
@@ -172,6 +181,8 @@ def relaxation_kernels(P, C2, G, S=None):
                     return p, it, False
                 work[a] = (pa - p) / A
                 work[n + a] = (-r * g * (v_out[a] - v0[a]) - 1.0) / A
+                work[2 * n + a] = A
+                work[3 * n + a] = r * g
                 F += Y[a] * v_out[a]
                 num += Y[a] * work[a]
                 den += Y[a] * work[n + a]
@@ -179,7 +190,8 @@ def relaxation_kernels(P, C2, G, S=None):
                 pmin = min(pmin, pa)
                 kmax = max(kmax, r * c2)
             # the phase pressures agree to the tolerance or to their round-off (~eps rho_a c_a^2)
-            if pmax - pmin <= max(0.25 * tol * max(abs(p), 1e-6 * kmax), 16.0 * EPS * kmax) and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
+            agree = max(0.25 * tol * max(abs(p), 1e-6 * kmax), 16.0 * EPS * kmax)
+            if pmax - pmin <= agree and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
                 return p, it, True
             if not den > 0.0:
                 return p, it, False
@@ -196,13 +208,21 @@ def relaxation_kernels(P, C2, G, S=None):
             if not ok:
                 return p, it, False
             p += lam * dp
+            F = -v
+            remainder = 0.0
             for a in range(n):
-                v_out[a] -= lam * (work[a] + work[n + a] * dp)
+                dv = lam * (work[a] + work[n + a] * dp)
+                v_out[a] -= dv
                 e_out[a] = e0[a] - p * (v_out[a] - v0[a])
+                F += Y[a] * v_out[a]
+                # |f_a| after the step: 1/2 f_vv dv^2 + f_vp dv dp
+                remainder = max(remainder, CURVATURE * abs(work[2 * n + a] * dv) * abs(dv) / v_out[a] + abs(work[3 * n + a] * dp * dv))
+            if lam == 1.0 and 2.0 * remainder <= 0.25 * agree and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
+                return p, it, True
         return p, min(NEWTON_MAX, max_iter), False
 
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def relax(prms, n, mat, Y, v0, e0, v, e, tol, max_iter, v_out, e_out):
         """The pressure-relaxation equilibrium: :func:`relax_newton`, and where it does not
         converge :func:`relax_bracketed`; (p, iterations of both, status)."""

@@ -54,19 +54,23 @@ def n_rows(shape, ghosts, extra1=0, extra2=0):
 
 
 @njit(**INLINE)
-def _face_area(area0, area1, area2, d, i):
-    """Area of the lower face along ``d`` of a cell in row ``i`` of axis 0."""
+def _face_area(d, a0, a1, a2):
+    """Area of the lower face along ``d`` of a cell whose lower faces along axes 0, 1, 2 have
+    the areas ``a0``, ``a1``, ``a2`` (``area0[i]``, ``area1[i]``, ``area2[i]`` of its row ``i`` of
+    axis 0). The helpers of the stages take scalars: numba increments and decrements the
+    reference count of every array passed to an inlined helper, at each call, in serial code."""
     if d == 0:
-        return area0[i]
-    return area1[i] if d == 1 else area2[i]
+        return a0
+    return a1 if d == 1 else a2
 
 
 @njit(**INLINE)
-def face_areas(area0, area1, area2, d, i):
-    """Areas ``(A_lo, A_hi)`` of the lower and upper faces along ``d`` of a cell in row ``i``
-    of axis 0 (equal along axes 1 and 2, whose areas depend on axis 0 only)."""
-    a_lo = _face_area(area0, area1, area2, d, i)
-    return a_lo, (area0[i + 1] if d == 0 else a_lo)
+def face_areas(d, a0, a0_hi, a1, a2):
+    """Areas ``(A_lo, A_hi)`` of the lower and upper faces along ``d`` of a cell (``a0_hi`` its
+    upper face along axis 0; along axes 1 and 2 both faces have the area, which depends on
+    axis 0 only)."""
+    a_lo = _face_area(d, a0, a1, a2)
+    return a_lo, (a0_hi if d == 0 else a_lo)
 
 
 @njit(**INLINE)
@@ -92,15 +96,15 @@ def transported(X, net, flux, new_mass):
 
 
 @njit(**INLINE)
-def viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av):
-    """Artificial viscous pressure q of a face [Pa], ``av = (a, b, a_x, s_x)``, du the jump
-    of the normal velocity: q = rho_f (a c_f + b |du|) |du| in compression (du < 0);
-    q = -rho_f c_f du (a_x + s_x du / (du + c_f)) in expansion (du > 0): a linear acoustic
-    term and one that grows to rho_f c_f du only in expansions faster than sound."""
-    du = W[iR, jR, kR, d] - W[iL, jL, kL, d]
+def viscous_pressure(du, rho_l, rho_r, c_l, c_r, av):
+    """Artificial viscous pressure q of a face [Pa], ``av = (a, b, a_x, s_x)`` (a tuple:
+    :func:`viscosity`), ``du`` the jump of the normal velocity, ``rho_l, rho_r, c_l, c_r``
+    the two cells' density and sound speed: q = rho_f (a c_f + b |du|) |du| in compression
+    (du < 0); q = -rho_f c_f du (a_x + s_x du / (du + c_f)) in expansion (du > 0): a linear
+    acoustic term and one that grows to rho_f c_f du only in expansions faster than sound."""
     if (du < 0.0 and (av[0] > 0.0 or av[1] > 0.0)) or (du > 0.0 and (av[2] > 0.0 or av[3] > 0.0)):
-        rho_f = 0.5 * (rho[iL, jL, kL] + rho[iR, jR, kR])
-        c_f = 0.5 * (c[iL, jL, kL] + c[iR, jR, kR])
+        rho_f = 0.5 * (rho_l + rho_r)
+        c_f = 0.5 * (c_l + c_r)
         if du < 0.0:
             return rho_f * (av[0] * c_f - av[1] * du) * (-du)
         return -rho_f * c_f * du * (av[2] + av[3] * du / (du + c_f))
@@ -108,7 +112,13 @@ def viscous_pressure(rho, c, W, d, iL, jL, kL, iR, jR, kR, av):
 
 
 @njit(**INLINE)
-def heat_flux(rho, c, e, W, d, iL, jL, kL, iR, jR, kR, h):
+def viscosity(av):
+    """The coefficients ``(a, b, a_x, s_x)`` of the array ``av`` as a tuple, for :func:`viscous_pressure`."""
+    return av[0], av[1], av[2], av[3]
+
+
+@njit(**INLINE)
+def heat_flux(du, rho_l, rho_r, c_l, c_r, e_l, e_r, h):
     """Artificial heat flux through a face [W/m^2], positive along +d, after Noh (J. Comput.
     Phys. 72, 78, 1987): ``H = h rho_m c_m (e_L - e_R)`` where the face is in compression
     (normal velocity jump ``du < 0``), 0 elsewhere; ``rho_m``, ``c_m`` the smaller of the two
@@ -116,8 +126,8 @@ def heat_flux(rho, c, e, W, d, iL, jL, kL, iR, jR, kR, h):
     ``h rho c dx de/dx`` with the gradient over the face; the smaller values bound the energy a
     cell exchanges per step by ``h CFL (A_lo + A_hi) dx / V`` of its own (2 h CFL; 3 h CFL in
     a sphere's centre cell)."""
-    if W[iR, jR, kR, d] < W[iL, jL, kL, d]:
-        return h * min(rho[iL, jL, kL], rho[iR, jR, kR]) * min(c[iL, jL, kL], c[iR, jR, kR]) * (e[iL, jL, kL] - e[iR, jR, kR])
+    if du < 0.0:
+        return h * min(rho_l, rho_r) * min(c_l, c_r) * (e_l - e_r)
     return 0.0
 
 
@@ -136,9 +146,10 @@ def add_heat_flux(rho, W, e, c, volume, area0, area1, area2, ghosts, dt, h, Eb):
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
-                h_lo = heat_flux(rho, c, e, W, d, i - di, j - dj, k - dk, i, j, k, h)
-                h_hi = heat_flux(rho, c, e, W, d, i, j, k, i + di, j + dj, k + dk, h)
+                a_lo, a_hi = face_areas(d, area0[i], area0[i + 1], area1[i], area2[i])
+                iL, jL, kL, iR, jR, kR = i - di, j - dj, k - dk, i + di, j + dj, k + dk
+                h_lo = heat_flux(W[i, j, k, d] - W[iL, jL, kL, d], rho[iL, jL, kL], rho[i, j, k], c[iL, jL, kL], c[i, j, k], e[iL, jL, kL], e[i, j, k], h)
+                h_hi = heat_flux(W[iR, jR, kR, d] - W[i, j, k, d], rho[i, j, k], rho[iR, jR, kR], c[i, j, k], c[iR, jR, kR], e[i, j, k], e[iR, jR, kR], h)
                 dE += h_hi * a_hi - h_lo * a_lo
             Eb[i, j, k] -= dt / (rho[i, j, k] * volume[i]) * dE
 
@@ -158,6 +169,7 @@ def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb
     n0, n1 = rho.shape[0], rho.shape[1]
     g0 = ghosts[0]
     nd = W.shape[3]
+    visc = viscosity(av)
     for r in prange(n_rows(rho.shape, ghosts)):
         j, k = row(r, ghosts, n1)
         for i in range(g0, n0 - g0):
@@ -169,13 +181,15 @@ def euler_stage(rho, W, E, p, c, volume, area0, area1, area2, ghosts, dt, av, Wb
                 if ghosts[d] == 0:
                     continue
                 di, dj, dk = _offset(d)
-                a_lo, a_hi = face_areas(area0, area1, area2, d, i)
-                q_lo = viscous_pressure(rho, c, W, d, i - di, j - dj, k - dk, i, j, k, av)
-                q_hi = viscous_pressure(rho, c, W, d, i, j, k, i + di, j + dj, k + dk, av)
-                p_lo = 0.5 * (p[i - di, j - dj, k - dk] + p[i, j, k]) + q_lo
-                p_hi = 0.5 * (p[i, j, k] + p[i + di, j + dj, k + dk]) + q_hi
-                w_lo = 0.5 * (W[i - di, j - dj, k - dk, d] + W[i, j, k, d])
-                w_hi = 0.5 * (W[i, j, k, d] + W[i + di, j + dj, k + dk, d])
+                iL, jL, kL, iR, jR, kR = i - di, j - dj, k - dk, i + di, j + dj, k + dk
+                a_lo, a_hi = face_areas(d, area0[i], area0[i + 1], area1[i], area2[i])
+                w_l, w_c, w_r = W[iL, jL, kL, d], W[i, j, k, d], W[iR, jR, kR, d]
+                q_lo = viscous_pressure(w_c - w_l, rho[iL, jL, kL], rho[i, j, k], c[iL, jL, kL], c[i, j, k], visc)
+                q_hi = viscous_pressure(w_r - w_c, rho[i, j, k], rho[iR, jR, kR], c[i, j, k], c[iR, jR, kR], visc)
+                p_lo = 0.5 * (p[iL, jL, kL] + p[i, j, k]) + q_lo
+                p_hi = 0.5 * (p[i, j, k] + p[iR, jR, kR]) + q_hi
+                w_lo = 0.5 * (w_l + w_c)
+                w_hi = 0.5 * (w_c + w_r)
                 p_c = p[i, j, k] + hoop_viscosity(q_lo, q_hi, a_lo)
                 Wb[i, j, k, d] -= scale * pressure_force(p_lo, p_hi, p_c, a_lo, a_hi)
                 dE += p_hi * w_hi * a_hi - p_lo * w_lo * a_lo
@@ -195,13 +209,14 @@ def lagrange_stage(rho, Wb, area0, area1, area2, ghosts, dt, dM):
             for i in range(ghosts[0], n0 - ghosts[0] + di):
                 wf = 0.5 * (Wb[i - di, j - dj, k - dk, d] + Wb[i, j, k, d])
                 donor = rho[i - di, j - dj, k - dk] if wf >= 0.0 else rho[i, j, k]
-                dM[i, j, k, d] = donor * wf * _face_area(area0, area1, area2, d, i) * dt
+                dM[i, j, k, d] = donor * wf * _face_area(d, area0[i], area1[i], area2[i]) * dt
 
 
 @njit(**INLINE)
-def _donor(dM, d, i, j, k, di, dj, dk):
-    """The donor cell of the lower face of (i, j, k) along d: the upwind one."""
-    if dM[i, j, k, d] >= 0.0:
+def _donor(flux, i, j, k, di, dj, dk):
+    """The donor cell of the lower face of (i, j, k) along the axis of the unit offset
+    (di, dj, dk), whose mass flux is ``flux``: the upwind one."""
+    if flux >= 0.0:
         return i - di, j - dj, k - dk
     return i, j, k
 
@@ -235,8 +250,8 @@ def final_stage(rho, Wb, Eb, dM, volume, ghosts, rho_new, W_new, E_new, worst):
                 di, dj, dk = _offset(d)
                 m_lo = dM[i, j, k, d]
                 m_hi = dM[i + di, j + dj, k + dk, d]
-                a, b, e = _donor(dM, d, i + di, j + dj, k + dk, di, dj, dk)
-                x, y, z = _donor(dM, d, i, j, k, di, dj, dk)
+                a, b, e = _donor(m_hi, i + di, j + dj, k + dk, di, dj, dk)
+                x, y, z = _donor(m_lo, i, j, k, di, dj, dk)
                 net += m_hi - m_lo
                 out += max(m_hi, 0.0) - min(m_lo, 0.0)
                 eflux += Eb[a, b, e] * m_hi - Eb[x, y, z] * m_lo

@@ -43,7 +43,7 @@ import math
 from numba import njit
 
 from .mixture import CONVERGED, FAILED, VOID_CLOSED, VOID_KEPT, VOID_NONE, VOID_OPENED, VOID_RETRY, Y_FALLBACK
-from .options import KERNEL
+from .options import INLINE_KERNEL, KERNEL
 from .relaxation import phase_volume_kernel
 
 
@@ -93,7 +93,7 @@ def tension_kernels(P, S, solve):
                 e_out[a] = e0[a]
         return total, its, True
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def in_tension_with_gas_trace(prms, n, mat, Y, v0, e0, phi_void, spall):
         """True where a gas below Y_FALLBACK is active beside a spall strength and the others
         are in tension (an open void or a predictor pressure below 0)."""
@@ -110,7 +110,7 @@ def tension_kernels(P, S, solve):
                 return True
         return False
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def void_step(prms, n, mat, Y, v0, e0, v, e, yact, phi_void, vsum, spall, may_retry, settings, v_out, e_out):
         if may_retry and in_tension_with_gas_trace(prms, n, mat, Y, v0, e0, phi_void, spall):
             return math.nan, 0, FAILED, v, phi_void, VOID_RETRY

@@ -18,17 +18,15 @@ from numba import njit, prange
 
 from .reconstruction import half_slope_w
 from .options import INLINE, NJIT, PARALLEL, cell_kernel
-from .split_step import _offset, n_rows, row
+from .split_step import _donor, _offset, n_rows, row
 
 
 @njit(**INLINE)
 def _donor_index(flux, i, j, k, di, dj, dk):
     """(donor cell, sign of its slope term) of the face below cell (i, j, k) along the axis of
-    the unit offset (di, dj, dk), whose mass flux is ``flux`` (a scalar: numba increments and
-    decrements every array passed to an inlined helper at each call)."""
-    if flux >= 0.0:
-        return i - di, j - dj, k - dk, 1.0
-    return i, j, k, -1.0
+    the unit offset (di, dj, dk), whose mass flux is ``flux`` (:func:`.split_step._donor`)."""
+    a, b, c = _donor(flux, i, j, k, di, dj, dk)
+    return a, b, c, (1.0 if flux >= 0.0 else -1.0)
 
 
 @cell_kernel(PARALLEL)
