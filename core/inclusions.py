@@ -346,11 +346,13 @@ class Inclusions:
         """Keep the mixture fields of ``s`` before an equilibrium solve, for :meth:`scatter`."""
         self.X0[...] = s.X
 
-    def scatter(self, sim, s, P: Particles | None = None) -> None:
-        """Particles take the change of their cells' phase states since :meth:`hold`."""
+    def scatter(self, sim, s, P: Particles | None = None, mask: np.ndarray | None = None) -> None:
+        """Particles take the change of their cells' phase states since :meth:`hold` (those
+        with a cell where ``mask`` is nonzero: the cells equilibrated again; all without)."""
         P = self.particles if P is None else P
         cells, weights, count = self._located(sim, P)
-        self.dropped_increments += K.scatter_states(s.X, self.X0, P.mass, P.frac, P.v, P.en, P.mat, P.prod, cells, weights, count)
+        mask = self.mixture.everywhere if mask is None else mask
+        self.dropped_increments += K.scatter_states(s.X, self.X0, P.mass, P.frac, P.v, P.en, P.mat, P.prod, cells, weights, count, mask)
         if self.histories is not None:
             # the history may only fall: each particle's at its new state
             self.histories.update_history(self.mixture.prms, P.v, P.en, P.mat, P.frac, P.hist, P.alive)
@@ -361,7 +363,10 @@ class Inclusions:
         self.trial.copy_from(self.particles)
         self.dropped_increments = 0
         s, P, grid = sim.state, self.trial, sim.grid
-        self.locate(sim, P)
+        if self.located is self.particles:
+            self.located = P  # the same positions, bit for bit: the same cells
+        else:
+            self.locate(sim, P)
         self.deposit_history(sim, P)
         ghosts = grid.ghosts
         K.share_work(
@@ -407,7 +412,7 @@ class Inclusions:
             self.deposit(sim, new, P, mask=self.touched)
             self.hold(new)
             n_bad = mixture.average(sim, new, mask=self.touched)
-            self.scatter(sim, new, P)
+            self.scatter(sim, new, P, mask=self.touched)
             return int(n_bad)
         return 0
 

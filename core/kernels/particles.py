@@ -450,26 +450,33 @@ def deposit_totals(mass, frac, v, en, cells, wts, count, acc):
 
 
 @cell_kernel(PARALLEL)
-def scatter_states(X, X0, mass, frac, v, en, mat, prod, cells, wts, count):
+def scatter_states(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask):
     """Each particle phase takes the change of its slot's state in its cells (:func:`locate`)
     from ``X0`` (the deposit) to ``X`` (the equilibrium), averaged with its cloud-in-cell
     weights over the cells where the slot holds mass: dv = d(phi)/Y, de = d(q)/Y (Brackbill's
     FLIP update: the increments, not the states, are interpolated, so a particle's own volume
     and energy are not smoothed across cells; Bakhvalov's homogenization is the cell's
-    equilibrium). Returns the number of particle phases whose increment would make their
-    volume non-positive (they keep their state)."""
+    equilibrium). Only the particles with a cell where ``mask`` (padded, int8) is nonzero take
+    part: the equilibrium changed no other cell, so the others' increments are 0. Returns the
+    number of particle phases whose increment would make their volume non-positive (they keep
+    their state)."""
     nchunks = -(-mass.size // PARTICLE_CHUNK)
     dropped = np.zeros(nchunks, dtype=np.int64)
     for q in prange(nchunks):
-        dropped[q] = _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, np.int64(q))
+        dropped[q] = _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask, np.int64(q))
     return dropped.sum()
 
 
 @njit(**NJIT)
-def _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, q):
+def _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask, q):
     nm = X.shape[3] // 3
     dropped = 0
     for p in range(q * PARTICLE_CHUNK, min(mass.size, (q + 1) * PARTICLE_CHUNK)):
+        changed = False
+        for c in range(count[p]):
+            changed = changed or mask[cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]] != 0
+        if not changed:
+            continue
         for a in range(2):
             if not (count[p] and _phase_mass(mass[p], frac[p], a) > 0.0):
                 continue

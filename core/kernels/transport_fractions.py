@@ -45,6 +45,9 @@ def transport_fractions(rho, X, dM, volume, ghosts, limiter, transported, X_new)
         if ghosts[d] != 0:
             axes[na] = d
             na += 1
+    if na == 1 and limiter < 0:
+        _transport_one_axis(rho, X, dM, volume, ghosts, transported, X_new, axes[0])
+        return
     for r in prange(n_rows(rho.shape, ghosts)):
         j, k = row(r, ghosts, n1)
         # per active axis t, face s (0 lower, 1 upper): donor cell, sign of the slope, mass flux
@@ -78,6 +81,29 @@ def transport_fractions(rho, X, dM, volume, ghosts, limiter, transported, X_new)
                         xl += sign[t, 0] * half_slope_w(X, q, donor[t, 0, 0], donor[t, 0, 1], donor[t, 0, 2], di, dj, dk, limiter)
                     flux += xh * flow[t, 1] - xl * flow[t, 0]
                 X_new[i, j, k, q] = (mass * X[i, j, k, q] - flux) / new_mass
+
+
+@njit(**NJIT)
+def _transport_one_axis(rho, X, dM, volume, ghosts, transported, X_new, d):
+    """:func:`transport_fractions` at order 1 on a grid with the one active axis ``d`` (a 1D
+    grid): the two donors and fluxes of a cell in scalars, the same arithmetic (bit for bit)."""
+    n0, n1 = rho.shape[0], rho.shape[1]
+    g0 = ghosts[0]
+    nc = X.shape[3]
+    di, dj, dk = _offset(d)
+    for r in range(n_rows(rho.shape, ghosts)):
+        j, k = row(r, ghosts, n1)
+        for i in range(g0, n0 - g0):
+            mass = rho[i, j, k] * volume[i]
+            f_lo = dM[i, j, k, d]
+            f_hi = dM[i + di, j + dj, k + dk, d]
+            new_mass = mass - (f_hi - f_lo)
+            ah, bh, ch = _donor(f_hi, i + di, j + dj, k + dk, di, dj, dk)
+            al, bl, cl = _donor(f_lo, i, j, k, di, dj, dk)
+            for q in range(nc):
+                if transported[q]:
+                    flux = X[ah, bh, ch, q] * f_hi - X[al, bl, cl, q] * f_lo
+                    X_new[i, j, k, q] = (mass * X[i, j, k, q] - flux) / new_mass
 
 
 @cell_kernel(PARALLEL)
