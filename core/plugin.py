@@ -62,7 +62,9 @@ with cell fields (a source's) with ``@cell_kernel(NJIT)`` (one compilation for 1
 grids: :class:`shockmix.kernels.options.CellKernel`), helpers called from kernels with
 ``@njit(**INLINE)``, and kernels defined inside a factory (a closure
 rule's ``make_solve``) with ``@njit(**KERNEL)``: the engine compiles and caches them inside
-the kernels it generates for a scene (:mod:`shockmix.specialise`).
+the kernels it generates for a scene (:mod:`shockmix.specialise`); ``@njit(**INLINE_KERNEL)``
+inlines such a kernel into the engine's kernel that calls it (a cell solver that is a thin
+wrapper: its array arguments then cost no reference-count pair per cell).
 """
 
 from __future__ import annotations
@@ -77,7 +79,7 @@ from .eos import Bounds, EquationOfState, admissible_sound_speed, state_loop, st
 from .errors import NumericalFailure, SceneError, ShockmixError, StepRejected
 from .hookspecs import API_VERSION, compatible, hookimpl
 from .kernels.mixture import CONVERGED, FAILED, UNCONVERGED, bisection_point, safeguarded
-from .kernels.options import INLINE, KERNEL, NJIT, cell_kernel, chunked
+from .kernels.options import INLINE, INLINE_KERNEL, KERNEL, NJIT, cell_kernel, chunked
 from .kernels.relaxation import relaxation_kernels
 from .kernels.roots import newton_step
 from .mixture import ClosureRule, closure_rule
@@ -126,6 +128,7 @@ __all__ = [
     "EquationOfState",
     "FAILED",
     "INLINE",
+    "INLINE_KERNEL",
     "KERNEL",
     "NJIT",
     "NumericalFailure",

@@ -74,6 +74,35 @@ def _flagship_2d_digest() -> tuple[str, int]:
     return h.hexdigest(), sim.n
 
 
+def test_a_parallel_kernel_and_its_serial_twin_agree_bit_for_bit():
+    """Every PARALLEL kernel has a serial twin (the same source without parallel=True) that
+    runs inside one_thread(): there numba has one thread and the twin returns and writes
+    exactly what the parallel kernel does (random fields, two kernels with a reduction)."""
+    import numba
+
+    from shockmix.kernels import fields
+    from shockmix.kernels.options import ONE_THREAD, TwinKernel, one_thread
+
+    rng = np.random.default_rng(7)
+    W = np.asfortranarray(rng.normal(size=(40, 12, 1, 2)))
+    E = np.asfortranarray(rng.uniform(1.0, 2.0, size=(40, 12, 1)))
+    c = np.asfortranarray(rng.uniform(0.5, 1.5, size=(40, 12, 1)))
+    outer = numba.get_num_threads()
+    with one_thread():
+        assert ONE_THREAD[0] and numba.get_num_threads() == 1
+    assert not ONE_THREAD[0] and numba.get_num_threads() == outer
+    results = []
+    for twin in (fields.internal_energy.parallel, fields.internal_energy.serial):
+        e = np.zeros_like(E, order="F")
+        twin(W, E, e)
+        results.append(e)
+    assert isinstance(fields.internal_energy, TwinKernel)
+    assert np.array_equal(results[0], results[1]) and np.all(results[0] != 0.0)
+    ghosts, inv_dx = np.array([2, 2, 0]), np.array([10.0, 20.0, 0.0])
+    rates = [twin(W, c, inv_dx, ghosts, np.zeros(12)) for twin in fields.max_signal_rate.dispatchers]
+    assert rates[0] == rates[1] > 0.0
+
+
 def test_one_and_two_threads_are_bit_identical(monkeypatch):
     """The 2D flagship with inclusions and phase change, coarse, to 2 us, threaded even on
     this small grid: every field and every particle array equal bit for bit at 1 thread

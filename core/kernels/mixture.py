@@ -278,7 +278,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
             e0[a] -= loss * share / Y[a]
 
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def _admissible(prms, m, v, e):
         """Finite pressure and c^2 > 0 of material ``m`` at (1/v, e)."""
         pa, c2, _ = S(m, 1.0 / v, e, prms)
@@ -353,7 +353,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         return held
 
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def _average_cell(prms, rho, e, X, prev_X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out):
         """The averaging stage in mixed cell (i, j, k) (see :func:`average_mixed_cells`; ``prev_X``
         the accepted state's mixture fields); statistics into the row ``s`` when ``interior``;

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from shockmix.plugin import KERNEL, closure_rule, hookimpl, relaxation_kernels
+from shockmix.plugin import INLINE_KERNEL, closure_rule, hookimpl, relaxation_kernels
 
 SHOCKMIX_API = "1"
 
@@ -40,7 +40,7 @@ def make_solve(P, C2, EN, G, T, S):
     """The closure rule's cell solver (the contract of :mod:`shockmix.mixture`)."""
     relax = relaxation_kernels(P, C2, G, S)
 
-    @njit(**KERNEL)
+    @njit(**INLINE_KERNEL)
     def solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out):
         return relax(prms, n, mat, Y, v0, e0, v, e, settings[0], int(settings[1]), v_out, e_out)
 
