@@ -478,7 +478,7 @@ def _scatter_chunk(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask,
         if not changed:
             continue
         for a in range(2):
-            if not (count[p] and _phase_mass(mass[p], frac[p], a) > 0.0):
+            if not _phase_mass(mass[p], frac[p], a) > 0.0:
                 continue
             m = mat[p] if a == 0 else prod[p]
             wsum = 0.0

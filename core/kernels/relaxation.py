@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from .mixture import CONVERGED, UNCONVERGED, bisection_point
-from .options import INLINE_KERNEL, KERNEL
+from .options import INLINE, INLINE_KERNEL, KERNEL
 
 EPS = 2.220446049250313e-16
 #: tolerance and iteration limit of the per-phase volume solve
@@ -33,6 +33,14 @@ def _next(p, p_newton, lo, hi, scale):
     if lo == -math.inf:
         return p - max(abs(p), scale)
     return bisection_point(lo, hi)
+
+
+@njit(**INLINE)
+def _volume_closed(F, v, p, kmax, tol):
+    """True where the volume constraint's residual ``F = sum Y_a v_a - v`` is small enough that
+    closing it exactly (every v_a scaled by 1 - F/v) moves the stiffest phase's pressure, by
+    about ``kmax |F| / v``, less than ``tol |p|`` (or F is at round-off)."""
+    return abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS)
 
 
 #: iterations of the direct Newton solve before the bracketed solve takes over
@@ -191,7 +199,7 @@ def relaxation_kernels(P, C2, G, S=None):
                 kmax = max(kmax, r * c2)
             # the phase pressures agree to the tolerance or to their round-off (~eps rho_a c_a^2)
             agree = max(0.25 * tol * max(abs(p), 1e-6 * kmax), 16.0 * EPS * kmax)
-            if pmax - pmin <= agree and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
+            if pmax - pmin <= agree and _volume_closed(F, v, p, kmax, tol):
                 return p, it, True
             if not den > 0.0:
                 return p, it, False
@@ -217,7 +225,7 @@ def relaxation_kernels(P, C2, G, S=None):
                 F += Y[a] * v_out[a]
                 # |f_a| after the step: 1/2 f_vv dv^2 + f_vp dv dp
                 remainder = max(remainder, CURVATURE * abs(work[2 * n + a] * dv) * abs(dv) / v_out[a] + abs(work[3 * n + a] * dp * dv))
-            if lam == 1.0 and 2.0 * remainder <= 0.25 * agree and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
+            if lam == 1.0 and 2.0 * remainder <= 0.25 * agree and _volume_closed(F, v, p, kmax, tol):
                 return p, it, True
         return p, min(NEWTON_MAX, max_iter), False
 
@@ -283,9 +291,7 @@ def relaxation_kernels(P, C2, G, S=None):
                 F += Y[a] * va
                 dF -= Y[a] * (1.0 + g * (va - v0[a]) * r) * va * va / c2
                 kmax = max(kmax, r * c2)
-            # closing the volume exactly scales every v_a by 1 - F/v: the stiffest phase's pressure
-            # then moves by about kmax |F| / v, which must stay below tol |p|
-            if ok and abs(F) <= v * max(tol * min(1.0, abs(p) / kmax), 4.0 * EPS):
+            if ok and _volume_closed(F, v, p, kmax, tol):
                 return p, it, CONVERGED
             if not ok or F > 0.0:
                 lo = p
