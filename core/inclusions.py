@@ -36,7 +36,7 @@ the reverted mass taking the state of ``transform_factory`` bound the other way 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -46,9 +46,9 @@ from .kernels.boundary import fill_ghosts
 from .mixture import carrier_materials
 from .specialise import SlotFactory, specialise
 
-#: particle arrays written to checkpoints (prefix ``inclusions_``)
 #: about this many slabs per deposit (see :mod:`.kernels.particles`)
 SLABS = 64
+#: the arrays of :class:`Particles`, also written to checkpoints (prefix ``inclusions_``)
 PARTICLE_ARRAYS = ("pos", "mass", "mat", "prod", "frac", "v", "en", "hist", "alive")
 
 
@@ -68,16 +68,16 @@ class Particles:
     alive: np.ndarray
 
     def copy(self) -> "Particles":
-        return Particles(*(getattr(self, f.name).copy() for f in fields(self)))
+        return Particles(**{name: getattr(self, name).copy() for name in PARTICLE_ARRAYS})
 
     def copy_from(self, other: "Particles") -> None:
-        for f in fields(self):
-            getattr(self, f.name)[...] = getattr(other, f.name)
+        for name in PARTICLE_ARRAYS:
+            getattr(self, name)[...] = getattr(other, name)
 
     @property
     def count(self) -> int:
         """Particles still in the domain."""
-        return int(self.alive.sum())
+        return int(np.count_nonzero(self.alive))
 
 
 def cell_offsets(n: int, ndim: int) -> np.ndarray:
@@ -146,6 +146,13 @@ class Inclusions:
             [(f"d{q}_", K.phase_kernels, _phase_bindings(d, src, dst)) for q, (d, src, dst) in enumerate(self.diagrams)],
             f"phase transitions {[type(d).__name__ for d, _, _ in self.diagrams]}",
         ) if self.diagrams else None
+        #: per diagram, the arguments of its phase-transition kernel that are fixed for the run:
+        #: (kernel, params, onset pressure [Pa], back-conversion onset temperature [K], from, to)
+        self.phase_steps = [
+            (getattr(self.compiled, f"d{q}_phase_step"), d.params, float(getattr(d, "onset_pressure", -np.inf)),
+             float(getattr(d, "back_onset_temperature", np.inf)), src, dst)
+            for q, (d, src, dst) in enumerate(self.diagrams)
+        ]
         #: ``update_history``, where a slot's EOS has a history (:func:`~.kernels.particles.history_kernels`)
         self.histories = specialise([type(eos) for eos in mixture.eos], [("", K.history_kernels, {})], "inclusion histories") if (mixture.prms[2] >= 0).any() else None
         self.history_weight = np.zeros_like(mixture.history) if self.histories is not None else None
@@ -397,10 +404,9 @@ class Inclusions:
         converted, reverted, failed = 0.0, 0.0, 0
         cells, _, count = self._located(sim, P)
         self.touched[...] = 0
-        for q, (diagram, src, dst) in enumerate(self.diagrams):
-            f = getattr(self.compiled, f"d{q}_phase_step")(
-                self.converted_chunks.size, mixture.prms, diagram.params, float(getattr(diagram, "onset_pressure", -np.inf)),
-                float(getattr(diagram, "back_onset_temperature", np.inf)), src, dst, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.hist, P.alive,
+        for phase_step, params, onset, back_onset, src, dst in self.phase_steps:
+            f = phase_step(
+                self.converted_chunks.size, mixture.prms, params, onset, back_onset, src, dst, P.mass, P.frac, P.v, P.en, P.mat, P.prod, P.hist, P.alive,
                 cells, count, dt, self.converted_chunks, self.reverted_chunks, self.touched,
             )
             converted, reverted = converted + float(self.converted_chunks.sum()), reverted + float(self.reverted_chunks.sum())

@@ -94,45 +94,48 @@ def closure_rule(name: str, make_solve: Callable, summary: str, doc: str, needs_
     return ComponentSpec(name, model, build, summary)
 
 
-@dataclass
 class ClosureStats:
     """Accumulated over the passes of one step attempt (order 2 equilibrates three times):
     the residual statistics (:data:`STAT_KEYS`), the repairs, and the flat padded index of the
-    first cell whose closure did not converge or failed (-1: none)."""
+    first cell whose closure did not converge or failed (-1: none), as attributes (counts
+    int, residuals float) over one array folded by :func:`~shockmix.kernels.mixture.fold_stats`."""
 
-    mixed_cells: int = 0
-    unconverged: int = 0
-    failed: int = 0
-    mismatch: float = 0.0
-    energy_residual: float = 0.0
-    volume_residual: float = 0.0
-    iterations: int = 0
-    fallback: int = 0
-    restarted: int = 0
-    volume_repaired: int = 0
-    first_failure: int = -1
-    #: tension: cells where a void opened, closed; cells holding void after the stage; the largest void fraction
-    void_opened: int = 0
-    void_closed: int = 0
-    void_cells: int = 0
-    void_fraction: float = 0.0
-    #: cells in tension whose gas traces were kept out of the equilibrium
-    gas_held: int = 0
-    #: mixed cells unchanged since the previous step's equilibrium (kept, not solved again)
-    unchanged: int = 0
-    #: mixed cells solved again with the constituents the equilibrium left inadmissible held out
-    held_out: int = 0
+    #: attribute -> statistics column (:mod:`shockmix.kernels.mixture`, ``STAT_*``)
+    COLUMNS = {
+        "mixed_cells": K.STAT_MIXED, "unconverged": K.STAT_UNCONVERGED, "failed": K.STAT_FAILED, "mismatch": K.STAT_MISMATCH,
+        "energy_residual": K.STAT_ENERGY_RES, "volume_residual": K.STAT_VOLUME_RES, "iterations": K.STAT_ITERATIONS,
+        "fallback": K.STAT_FALLBACK, "restarted": K.STAT_RESTARTED, "volume_repaired": K.STAT_VOLUME_REPAIRED,
+        "first_failure": K.STAT_FIRST_FAILURE,
+        # tension: cells where a void opened, closed; cells holding void after the stage; the largest void fraction
+        "void_opened": K.STAT_VOID_OPENED, "void_closed": K.STAT_VOID_CLOSED, "void_cells": K.STAT_VOID_CELLS,
+        "void_fraction": K.STAT_VOID_FRACTION,
+        # cells in tension whose gas traces were kept out of the equilibrium
+        "gas_held": K.STAT_GAS_HELD,
+        # mixed cells unchanged since the previous step's equilibrium (kept, not solved again)
+        "unchanged": K.STAT_UNCHANGED,
+        # mixed cells solved again with the constituents the equilibrium left inadmissible held out
+        "held_out": K.STAT_HELD_OUT,
+    }
+    RESIDUALS = ("mismatch", "energy_residual", "volume_residual", "void_fraction")
 
-    def add(self, d: dict) -> None:
-        for key in ("unconverged", "failed", "iterations", "fallback", "restarted", "volume_repaired", "void_opened", "void_closed", "gas_held", "unchanged", "held_out"):
-            setattr(self, key, getattr(self, key) + d[key])
-        for key in ("mixed_cells", "mismatch", "energy_residual", "volume_residual", "void_cells", "void_fraction"):
-            setattr(self, key, max(getattr(self, key), d[key]))
-        if self.first_failure < 0:
-            self.first_failure = d["first_failure"]
+    def __init__(self) -> None:
+        self.values = K.empty_stats()
 
-    def row(self) -> list:
-        return [getattr(self, key) for key in STAT_KEYS]
+    def add(self, stats: np.ndarray) -> None:
+        """Fold in the per-chunk statistics of one averaging."""
+        K.fold_stats(stats, K.FOLD, self.values)
+
+    def __getattr__(self, key: str):
+        try:
+            col = ClosureStats.COLUMNS[key]
+        except KeyError:
+            raise AttributeError(key) from None
+        x = self.values[col]
+        return float(x) if key in ClosureStats.RESIDUALS else int(x)
+
+    def row(self) -> np.ndarray:
+        """The :data:`STAT_KEYS` columns (float)."""
+        return self.values[ROW_COLUMNS]
 
 
 STAT_KEYS = (
@@ -141,6 +144,7 @@ STAT_KEYS = (
 )
 #: the STAT_KEYS that count cells (integers in the diagnostics)
 COUNT_KEYS = ("mixed_cells", "unconverged", "failed", "iterations", "void_opened", "void_closed", "void_cells", "gas_held")
+ROW_COLUMNS = np.array([ClosureStats.COLUMNS[key] for key in STAT_KEYS])
 
 
 def carrier_materials(scene) -> set[str]:
@@ -287,7 +291,7 @@ class Mixture:
             g, kinds = sim.grid.ghosts, sim.boundary_kinds
             for a in (s.p, s.c, s.cf):
                 fill_ghosts(a, g, kinds, -1)
-        self.step_stats.add(K.reduce_stats(self.stats_rows))
+        self.step_stats.add(self.stats_rows)
         if self.counted:
             self._count_phase_states(sim, s)
         return int(n_bad)
@@ -312,11 +316,9 @@ class Mixture:
         self.compiled.mixture_temperature(self.nchunks, self.prms, s.rho, s.e, s.X, self.nm, self.spall, out)
         return out
 
-    def temperature_at(self, s, cells: np.ndarray) -> np.ndarray:
-        """Temperature [K] of the cells ``cells`` (padded indices, shape (n, 3))."""
-        out = np.zeros(len(cells))
+    def temperature_at(self, s, cells: np.ndarray, out: np.ndarray) -> None:
+        """Temperature [K] of the cells ``cells`` (padded indices, shape (n, 3)) into ``out`` (n, contiguous)."""
         self.compiled.cells_temperature(self.prms, s.rho, s.e, s.X, cells, self.nm, self.spall, out)
-        return out
 
     def phase_pressures(self, s) -> np.ndarray:
         out = np.zeros(s.X.shape[:3] + (self.nm,), order="F")

@@ -191,6 +191,7 @@ class Simulation:
              for pr in scene.output.probes],
             dtype=np.int64,
         ).reshape(-1, 3)
+        self._probe_index = tuple(self.probe_cells.T)
         self.t = 0.0
         self.n = 0
         self.dt = math.nan
@@ -499,12 +500,15 @@ class Simulation:
 
     def probe_values(self) -> np.ndarray:
         """(probes x :data:`PROBE_FIELDS`) of the accepted state; T is nan without cv."""
-        s, cells = self.state, tuple(self.probe_cells.T)
+        s, cells = self.state, self._probe_index
+        out = np.empty((len(PROBE_FIELDS), len(self.probe_cells)))
+        out[0] = s.p[cells]
+        out[1] = s.rho[cells]
         if self.mixture is None:
-            T = np.asarray(self.eos.temperature(s.rho[cells], s.e[cells]), dtype=float)
+            out[2] = self.eos.temperature(s.rho[cells], s.e[cells])
         else:
-            T = self.mixture.temperature_at(s, self.probe_cells)
-        return np.column_stack([s.p[cells], s.rho[cells], T])
+            self.mixture.temperature_at(s, self.probe_cells, out[2])
+        return out.T
 
     def _advance(self, dt: float) -> None:
         """Build the candidate state at t + dt: one pass of the stages (order 1), or two

@@ -24,7 +24,12 @@ of numba kernels defined inside them (numba calls a closure's functions statical
   passed as int64 so that the chunk kernel compiles for one signature). The loop visits the
   chunks in a strided order (:func:`shockmix.kernels.options.spread_stride`), so that each
   thread's contiguous share of the loop samples the whole grid: mixed cells and cells that
-  change cluster, and numba's static schedule would hand one thread most of them.
+  change cluster, and numba's static schedule would hand one thread most of them. The loop
+  has no serial twin (``PARALLEL_ONLY``), on one thread too: inside numba's parallel loop the
+  chunk kernel's arrays carry no reference count, outside it every array its inlined helpers
+  take costs an atomic increment and decrement per call (the 1D flagship's averaging: 464 us
+  parallel on one thread against 583 us serial, of which perf puts 55 % in NRT_incref and
+  NRT_decref).
 
 The module lives in ``cache_dir()/dispatch`` under a name that hashes its source text (so
 the scene's distinct EOS classes and the plugin functions name it) and the sources of
@@ -229,7 +234,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
                     f"def _{wrapper}_chunk({', '.join(params)}):",
                     f"    return {inner}({', '.join(params)})",
                     "", "",
-                    "@cell_kernel(PARALLEL)",
+                    "@cell_kernel(PARALLEL_ONLY)",
                     f"def {wrapper}({', '.join(['nc'] + params[:-1])}):",
                     "    counts = np.zeros(nc, dtype=np.int64)",
                     "    stride = spread_stride(nc)",
@@ -246,7 +251,7 @@ def _source(eos_classes: Sequence[type], factories: Sequence[tuple[str, Callable
         "import numpy as np",
         "from numba import njit, prange",
         "",
-        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL, cell_kernel, spread_stride",
+        "from shockmix.kernels.options import INLINE, NJIT, PARALLEL_ONLY, cell_kernel, spread_stride",
     ]
     lines += [f"import {module} as {a}" for module, a in modules.items()]
     return "\n".join(lines + [""] + body) + "\n", set(modules)

@@ -479,3 +479,31 @@ def test_builtin_scene_is_listed():
     assert "water-air-shock-tube" in registry.scenes
     assert "Saurel & Abgrall" in registry.scenes["water-air-shock-tube"].summary
     assert {"energy_redistribution", "pressure_relaxation", "pressure_temperature"} <= set(registry["closure"])
+
+
+def test_the_closure_statistics_of_a_step_attempt_fold_chunks_and_averagings():
+    """Counts add over the chunks and the averagings; cells and residuals take the largest
+    over the averagings (they equilibrate the same cells again); the first failed cell is the
+    least index of the first averaging that has one."""
+    from shockmix.kernels import mixture as K
+    from shockmix.mixture import STAT_KEYS, ClosureStats
+
+    def averaging(mixed, iterations, mismatch, first):
+        rows = np.zeros((len(mixed), K.N_STATS))
+        rows[:, K.STAT_MIXED] = mixed
+        rows[:, K.STAT_ITERATIONS] = iterations
+        rows[:, K.STAT_MISMATCH] = mismatch
+        rows[:, K.STAT_FIRST_FAILURE] = first
+        return rows
+
+    stats = ClosureStats()
+    assert stats.first_failure == -1 and stats.mixed_cells == 0
+    stats.add(averaging([3, 4], [7, 9], [1e-10, 4e-9], [-1, -1]))
+    stats.add(averaging([2, 1], [5, 1], [2e-9, 3e-9], [130, 65]))
+    stats.add(averaging([6, 2], [1, 1], [1e-12, 0.0], [-1, 12]))
+    assert stats.mixed_cells == 8 and isinstance(stats.mixed_cells, int)
+    assert stats.iterations == 24
+    assert stats.mismatch == 4e-9 and isinstance(stats.mismatch, float)
+    assert stats.first_failure == 65
+    row = dict(zip(STAT_KEYS, stats.row()))
+    assert row["mixed_cells"] == 8 and row["iterations"] == 24 and row["mismatch"] == 4e-9

@@ -73,7 +73,7 @@ Y_FALLBACK = 1e-4
 #: near-vacuum density, where the JWL c^2 < 0) starts the equilibrium from the cell's mean state
 Y_SMALL = 1e-6
 
-#: statistics columns of the averaging kernel, per chunk of cells (reduced by :func:`reduce_stats`):
+#: statistics columns of the averaging kernel, per chunk of cells (folded by :func:`fold_stats`):
 #: mixed cells, closure outcomes, worst residuals, iterations; the repairs (cells solved again
 #: with the constituents below ``Y_FALLBACK`` as traces, constituents restarted from the cell's
 #: mean state, cells whose traces held more than the cell's volume); the flat padded index of
@@ -683,24 +683,46 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     }
 
 
-#: the statistics :func:`reduce_stats` sums over the chunks, and those it takes the largest of
-SUMMED_STATS = {
-    "mixed_cells": STAT_MIXED, "unconverged": STAT_UNCONVERGED, "failed": STAT_FAILED, "iterations": STAT_ITERATIONS,
-    "fallback": STAT_FALLBACK, "restarted": STAT_RESTARTED, "volume_repaired": STAT_VOLUME_REPAIRED,
-    "void_opened": STAT_VOID_OPENED, "void_closed": STAT_VOID_CLOSED, "void_cells": STAT_VOID_CELLS,
-    "gas_held": STAT_GAS_HELD, "unchanged": STAT_UNCHANGED, "held_out": STAT_HELD_OUT,
-}
-LARGEST_STATS = {"mismatch": STAT_MISMATCH, "energy_residual": STAT_ENERGY_RES, "volume_residual": STAT_VOLUME_RES, "void_fraction": STAT_VOID_FRACTION}
+#: how :func:`fold_stats` folds each statistics column: within one averaging over the chunks,
+#: then across the averagings of a step attempt: FOLD_SUM sum, sum; FOLD_PEAK_COUNT sum, largest
+#: (cells: the passes equilibrate the same cells); FOLD_PEAK largest, largest; FOLD_FIRST the
+#: least index >= 0 of the first averaging that has one
+FOLD_SUM, FOLD_PEAK_COUNT, FOLD_PEAK, FOLD_FIRST = range(4)
+FOLD = np.full(N_STATS, FOLD_SUM, dtype=np.int64)
+FOLD[[STAT_MIXED, STAT_VOID_CELLS]] = FOLD_PEAK_COUNT
+FOLD[[STAT_MISMATCH, STAT_ENERGY_RES, STAT_VOLUME_RES, STAT_VOID_FRACTION]] = FOLD_PEAK
+FOLD[STAT_FIRST_FAILURE] = FOLD_FIRST
 
 
-def reduce_stats(stats: np.ndarray) -> dict:
-    """Closure statistics of one averaging from the per-chunk table of :func:`average_mixed_cells`
-    (``first_failure``: flat padded index of the first cell that did not converge or failed, -1)."""
-    total = stats.sum(axis=0).tolist()
-    peak = stats.max(axis=0, initial=0.0).tolist()
-    first = stats[:, STAT_FIRST_FAILURE]
-    hits = first[first >= 0.0]
-    out = {key: int(total[col]) for key, col in SUMMED_STATS.items()}
-    out.update({key: peak[col] for key, col in LARGEST_STATS.items()})
-    out["first_failure"] = int(hits.min()) if hits.size else -1
-    return out
+@njit(**NJIT)
+def fold_stats(stats, fold, acc):
+    """Fold one averaging's per-chunk statistics ``stats`` (chunks x :data:`N_STATS`, from
+    :func:`average_mixed_cells`) into a step attempt's ``acc`` (:data:`N_STATS`; start from
+    :func:`empty_stats`), column by column as ``fold`` (:data:`FOLD`) says."""
+    for col in range(stats.shape[1]):
+        how = fold[col]
+        if how == FOLD_FIRST:
+            if acc[col] < 0.0:
+                for q in range(stats.shape[0]):
+                    x = stats[q, col]
+                    if x >= 0.0 and (acc[col] < 0.0 or x < acc[col]):
+                        acc[col] = x
+            continue
+        total = 0.0
+        peak = 0.0
+        for q in range(stats.shape[0]):
+            total += stats[q, col]
+            peak = max(peak, stats[q, col])
+        if how == FOLD_SUM:
+            acc[col] += total
+        elif how == FOLD_PEAK_COUNT:
+            acc[col] = max(acc[col], total)
+        else:
+            acc[col] = max(acc[col], peak)
+
+
+def empty_stats() -> np.ndarray:
+    """The statistics of a step attempt before its first averaging (see :func:`fold_stats`)."""
+    acc = np.zeros(N_STATS)
+    acc[STAT_FIRST_FAILURE] = -1.0
+    return acc
