@@ -78,6 +78,11 @@ class Grid:
         """Cell centres per axis [m]."""
         return [lo + (np.arange(n) + 0.5) * dx for n, lo, dx in zip(self.cells, self.lower, self.spacing)]
 
+    def center(self, index) -> list[float]:
+        """Centre [m] of the cell with interior index ``index`` (one entry per axis), the same
+        numbers as :attr:`centers` holds there."""
+        return [float(lo + (i + 0.5) * dx) for i, lo, dx in zip(index, self.lower, self.spacing)]
+
     def mesh(self) -> list[np.ndarray]:
         """Cell centres broadcast to the grid's ``cells3`` shape, one array per axis."""
         c = [x.reshape([-1 if d == a else 1 for d in range(3)]) for a, x in enumerate(self.centers)]

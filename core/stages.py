@@ -55,7 +55,7 @@ def describe_cell(sim, state, cell) -> str:
     fractions of its constituents."""
     cell = tuple(int(i) for i in cell)
     index = tuple(int(i - g) for i, g in zip(cell, sim.grid.ghosts))
-    where = ", ".join(f"{x[i]:.6g}" for x, i in zip(sim.grid.centers, index))
+    where = ", ".join(f"{x:.6g}" for x in sim.grid.center(index))
     velocity = ", ".join(f"{w:.4g}" for w in state.W[cell])
     text = f"cell {index[:sim.grid.ndim]} at ({where}) m: rho = {state.rho[cell]:.4g}, e = {state.e[cell]:.4g}, p = {state.p[cell]:.4g}, velocity ({velocity})"
     if sim.mixture is not None:

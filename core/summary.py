@@ -74,7 +74,7 @@ class Peaks:
         if not value > best[0]:
             return best
         index = np.unravel_index(int(np.argmax(a == value)), a.shape)
-        return value, sim.t, [float(c[i]) for c, i in zip(sim.grid.centers, index)]
+        return value, sim.t, sim.grid.center(index)
 
     def state(self) -> list:
         """JSON-able state, for checkpoints (:meth:`load` restores it)."""
@@ -173,7 +173,7 @@ def probe_temperature_peak(sim, d: dict, peak):
         return peak
     n, k = np.unravel_index(int(np.nanargmax(T)), T.shape)
     cell = sim.probe_cells[k]
-    return float(T[n, k]), float(d["time"][n]), [float(c[i - g]) for c, i, g in zip(sim.grid.centers, cell, sim.grid.ghosts)]
+    return float(T[n, k]), float(d["time"][n]), sim.grid.center([i - g for i, g in zip(cell, sim.grid.ghosts)])
 
 
 def summarize(sim, d: dict) -> dict:

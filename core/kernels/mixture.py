@@ -58,7 +58,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .options import INLINE, INLINE_KERNEL, KERNEL, NJIT, chunked
 
