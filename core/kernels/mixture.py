@@ -60,7 +60,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from .options import INLINE, INLINE_KERNEL, KERNEL, NJIT, chunked
+from .options import INLINE, INLINE_KERNEL, KERNEL, NJIT, borrowed, chunked, keep_alive
 
 
 #: mass fraction (relative to the cell's sum) at or below which a constituent is a trace
@@ -120,7 +120,8 @@ def cell_of(q, n0, n1):
 @njit(**INLINE)
 def history_table(prms):
     """The scratch table of :func:`cell_params`: a copy of ``prms[1]`` where a slot has a
-    history, else ``prms[1]`` itself (never written then)."""
+    history, else ``prms[1]`` itself (never written then). The kernels take a
+    :func:`~.options.borrowed` view of it and :func:`~.options.keep_alive` the copy."""
     cols = prms[2]
     for m in range(cols.size):
         if cols[m] >= 0:
@@ -294,9 +295,11 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         the mixture's state (traces keep theirs). Mixed and voided cells are left to
         :func:`average_mixed_cells`. Returns the number of inadmissible pure cells (rho <= 0,
         non-finite p, c^2 < 0)."""
+        prms, rho, e, X, spall, p, c, cf = borrowed((prms, rho, e, X, spall, p, c, cf))
         n0, n1, n2 = rho.shape
         nb = 0
-        table = history_table(prms)
+        owned = history_table(prms)
+        table = borrowed(owned)
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
             ysum, m, ymax = classify(X, i, j, k, nm)
@@ -321,6 +324,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
             c[i, j, k] = cc
             cf[i, j, k] = cc
             _set_pure(X, i, j, k, nm, m, 1.0 / rr, ee)
+        keep_alive(owned)
         return nb
 
 
@@ -577,17 +581,16 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         (the previous step's equilibrium) bit for bit takes that equilibrium's ``prev_p``,
         ``prev_c``, ``prev_cf`` unsolved (``STAT_UNCHANGED``). ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells
         (``STAT_*``). Returns the number of inadmissible mixed cells (all cells)."""
+        prms, rho, e, X, ghosts, settings, spall, mask = borrowed((prms, rho, e, X, ghosts, settings, spall, mask))
+        prev_rho, prev_e, prev_X, prev_p, prev_c, prev_cf, p, c, cf = borrowed((prev_rho, prev_e, prev_X, prev_p, prev_c, prev_cf, p, c, cf))
         n0, n1, n2 = rho.shape
-        s = stats[q]
+        s = borrowed(stats[q])
         s[:] = 0.0
         s[STAT_FIRST_FAILURE] = -1.0
-        mat = np.empty(nm, dtype=np.int64)
-        Y = np.empty(nm)
-        v0 = np.empty(nm)
-        e0 = np.empty(nm)
-        v_out = np.empty(nm)
-        e_out = np.empty(nm)
-        table = history_table(prms)
+        # the active constituents' slots; fractions, predictor and relaxed states; the table
+        owned = (np.empty(nm, dtype=np.int64), np.empty((5, nm)), history_table(prms))
+        mat, scratch, table = borrowed(owned)
+        Y, v0, e0, v_out, e_out = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
         nb = 0
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
@@ -609,6 +612,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
             nb += _average_cell(cell_params(prms, table, i, j, k), rho, e, X, prev_X, nm, i, j, k, ysum, interior, settings, spall, p, c, cf, s, mat, Y, v0, e0, v_out, e_out)
             if s[STAT_FIRST_FAILURE] < 0.0 and s[STAT_UNCONVERGED] + s[STAT_FAILED] > before:
                 s[STAT_FIRST_FAILURE] = cell
+        keep_alive(owned)
         return nb
 
 
@@ -636,29 +640,37 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
     @njit(**KERNEL)
     def mixture_temperature(prms, rho, e, X, nm, spall, out, q):
         """:func:`cell_temperature` of the cells of chunk ``q``; returns 0."""
+        prms, rho, e, X, spall, out = borrowed((prms, rho, e, X, spall, out))
         n0, n1, n2 = rho.shape
-        table = history_table(prms)
+        owned = history_table(prms)
+        table = borrowed(owned)
         for cell in range(q * CHUNK, min(n0 * n1 * n2, (q + 1) * CHUNK)):
             i, j, k = cell_of(cell, n0, n1)
             out[i, j, k] = cell_temperature(cell_params(prms, table, i, j, k), rho, e, X, i, j, k, nm, spall)
+        keep_alive(owned)
         return 0
 
 
     @njit(**KERNEL)
     def cells_temperature(prms, rho, e, X, cells, nm, spall, out):
         """:func:`cell_temperature` of the cells ``cells[c] = (i, j, k)`` into ``out[c]``."""
-        table = history_table(prms)
+        prms, rho, e, X, cells, spall, out = borrowed((prms, rho, e, X, cells, spall, out))
+        owned = history_table(prms)
+        table = borrowed(owned)
         for c in range(cells.shape[0]):
             i, j, k = cells[c, 0], cells[c, 1], cells[c, 2]
             out[c] = cell_temperature(cell_params(prms, table, i, j, k), rho, e, X, i, j, k, nm, spall)
+        keep_alive(owned)
 
 
     @njit(**KERNEL)
     def phase_pressures(prms, rho, e, X, nm, spall, out):
         """Per cell and material, the phase pressure p_m(rho_m, e_m) (nan where the material is a
         trace or absent; the cell's p in pure cells for the dominant material): ``out[..., m]``."""
+        prms, rho, e, X, spall, out = borrowed((prms, rho, e, X, spall, out))
         n0, n1, n2 = rho.shape
-        table = history_table(prms)
+        owned = history_table(prms)
+        table = borrowed(owned)
         for k in range(n2):
             for j in range(n1):
                 for i in range(n0):
@@ -673,6 +685,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                         y = X[i, j, k, m]
                         if y > Y_TRACE * ysum:
                             out[i, j, k, m] = P(m, y / X[i, j, k, nm + m], X[i, j, k, 2 * nm + m] / y, cp)
+        keep_alive(owned)
 
     return {
         "pure_cells_state": pure_cells_state,

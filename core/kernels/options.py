@@ -17,6 +17,8 @@ import numba
 from numba import config, njit
 from numba.core import types
 from numba.core.registry import CPUDispatcher
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 #: a thread of numba's OpenMP pool that finishes its share of a parallel loop spins this many
 #: times before it sleeps (libgomp's default, 300000, is about a millisecond): on a machine whose
@@ -160,3 +162,44 @@ def chunked(kernel):
     and returns the sum of the counts."""
     kernel.chunked = True
     return kernel
+
+
+def _borrow(context, builder, t, value):
+    if isinstance(t, types.Array):
+        src = make_array(t)(context, builder, value=value)
+        out = make_array(t)(context, builder)
+        populate_array(out, data=src.data, shape=src.shape, strides=src.strides, itemsize=src.itemsize, meminfo=None)
+        return out._getvalue()
+    if isinstance(t, types.BaseTuple):
+        items = [_borrow(context, builder, u, builder.extract_value(value, i)) for i, u in enumerate(t)]
+        return context.make_tuple(builder, t, items)
+    context.nrt.incref(builder, t, value)  # any other value as it is (a new reference, as calls return)
+    return value
+
+
+@intrinsic
+def borrowed(typingctx, x):
+    """``x`` with no reference count: an array as a view of the same data without its meminfo
+    (a tuple element by element; any other value as it is). numba counts the references of
+    every array an inlined helper takes, a call to ``NRT_incref`` and ``NRT_decref`` (atomic
+    where the array has a meminfo) per array and call level, also inside the parallel loops.
+    The chunk kernels inline a cell's whole averaging: the 1D flagship's made 67 such pairs
+    per mixed cell. Taken in the kernel that inlines the helpers, a borrowed view's null
+    meminfo is a constant that LLVM folds, so the calls vanish (its averaging stage: 221 against
+    307 us). A borrowed view must not outlive the array it was taken from: take it from the
+    kernel's arguments (alive for the call) or from an array kept by :func:`keep_alive`; never
+    return or store it. (A numba.cuda build has no reference counts: there it is the identity.)"""
+    def codegen(context, builder, sig, args):
+        return _borrow(context, builder, x, args[0])
+
+    return x(x), codegen
+
+
+@intrinsic
+def keep_alive(typingctx, x):
+    """No operation, but a use of ``x``: numba releases a variable after its last use, so an
+    array allocated in a kernel whose :func:`borrowed` views are used stays alive to here."""
+    def codegen(context, builder, sig, args):
+        return context.get_dummy_value()
+
+    return types.none(x), codegen

@@ -34,7 +34,7 @@ from numba import njit, prange
 
 from .boundary import PERIODIC, REFLECTIVE
 from .mixture import history_table
-from .options import INLINE, KERNEL, NJIT, PARALLEL, cell_kernel, chunked
+from .options import INLINE, KERNEL, NJIT, PARALLEL, borrowed, cell_kernel, chunked, keep_alive
 
 #: particles per task of the per-particle parallel loops
 PARTICLE_CHUNK = 256
@@ -83,6 +83,7 @@ def locate(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, cou
     factors in axis order. ``shape`` is the padded grid shape. The kernels of this module read
     these arrays (helpers called per particle take scalars only: numba increments and
     decrements the reference count of every array passed to an inlined helper at each call)."""
+    pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count = borrowed((pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count))
     for q in prange(-(-alive.size // PARTICLE_CHUNK)):
         _locate_chunk(pos, alive, lower, inv_dx, ghosts, kinds, shape, cells, raw, wts, count, np.int64(q))
 
@@ -213,6 +214,7 @@ def share_work(rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count,
     :func:`advance_particles`); ``acc[..., 0:2]`` is scratch (inclusion mass and energy per
     cell). ``cells``, ``wts``, ``count``: :func:`locate`; ``start``, ``order``: the slabs of
     :func:`sort_into_slabs`, ``edge`` its first and last edge slab."""
+    rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count, volume, ghosts, kin, acc, rho_c, Ec, Xc, start, order, edge = borrowed((rho, Wb, Eb, e, X, carrier, mass, frac, v, en, cells, wts, count, volume, ghosts, kin, acc, rho_c, Ec, Xc, start, order, edge))
     n0, n1, n2 = rho.shape
     nd = Wb.shape[3]
     nm = carrier.size
@@ -286,6 +288,7 @@ def advance_particles(Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, coun
     unit mass) and ``scratch[p, 3]`` (energy [J]), deposited at the new position by
     :func:`deposit_moved`. Boundaries: periodic sides wrap, reflective sides mirror the
     position; through a transmissive side the particle leaves the domain (``alive`` False)."""
+    Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, scratch = borrowed((Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, scratch))
     for q in prange(-(-mass.size // PARTICLE_CHUNK)):
         _advance_chunk(Wb, kin, pos, mass, frac, en, alive, cells, raw, wts, count, lower, upper, kinds, dt, scratch, np.int64(q))
 
@@ -334,6 +337,7 @@ def deposit_moved(mass, cells, wts, count, acc, start, order, edge, scratch):
     :func:`advance_particles`) by their weights at the new position (:func:`locate`):
     ``acc[..., 0]`` the inclusion mass, ``acc[..., 1:1+nd]`` momentum and ``acc[..., 1+nd]``
     energy per cell."""
+    mass, cells, wts, count, acc, start, order, edge, scratch = borrowed((mass, cells, wts, count, acc, start, order, edge, scratch))
     acc[...] = 0.0
     for colour in range(2):
         base, n_slabs, tasks = _slab_colour(edge, colour)
@@ -392,6 +396,7 @@ def deposit_slots(rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, cou
     """Inclusion slots of ``X`` (mass fraction, volume and energy per unit cell mass) summed
     from the particles' cloud-in-cell shares (:func:`locate`), at the cell density ``rho``, in
     the interior cells where ``mask`` (padded, int8) is nonzero; the others keep theirs."""
+    rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, count, ghosts, volume, start, order, edge, mask = borrowed((rho, X, carrier, mass, frac, v, en, mat, prod, cells, wts, count, ghosts, volume, start, order, edge, mask))
     n0, n1, n2 = rho.shape
     nm = carrier.size
     for r in prange(n1 * n2):
@@ -460,6 +465,7 @@ def scatter_states(X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask)
     part: the equilibrium changed no other cell, so the others' increments are 0. Returns the
     number of particle phases whose increment would make their volume non-positive (they keep
     their state)."""
+    X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask = borrowed((X, X0, mass, frac, v, en, mat, prod, cells, wts, count, mask))
     nchunks = -(-mass.size // PARTICLE_CHUNK)
     dropped = np.zeros(nchunks, dtype=np.int64)
     for q in prange(nchunks):
@@ -611,7 +617,10 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
         either direction) had no admissible state (they keep their phases). ``prms`` is the
         mixture kernels' (:mod:`.mixture`): a parent with a history is evaluated with the
         particle's ``hist``."""
-        table = history_table(prms)
+        prms, params, mass, frac, v, en, mat, prod, hist = borrowed((prms, params, mass, frac, v, en, mat, prod, hist))
+        alive, cells, count, converted, reverted, touched = borrowed((alive, cells, count, converted, reverted, touched))
+        owned = history_table(prms)
+        table = borrowed(owned)
         col = prms[2][src]
         cp = (prms[0], table)
         total = 0.0
@@ -660,6 +669,7 @@ def phase_kernels(P, T, step, transform, back_step, back_transform) -> dict:
                     touched[cells[p, c, 0], cells[p, c, 1], cells[p, c, 2]] = 1
         converted[q] = total
         reverted[q] = back
+        keep_alive(owned)
         return failed
 
     return {"phase_step": phase_step}
