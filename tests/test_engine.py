@@ -103,6 +103,35 @@ def test_a_parallel_kernel_and_its_serial_twin_agree_bit_for_bit():
     assert rates[0] == rates[1] > 0.0
 
 
+def test_borrowed_views_write_through_and_keep_alive_holds_their_owner():
+    """``borrowed`` (the kernels' view of an array without its reference count) reads and
+    writes the same data, element by element in a tuple; an array the kernel allocates stays
+    alive for its views up to ``keep_alive``: arrays allocated after the views' last use in
+    the source do not take its memory while the views still read it."""
+    from numba import njit
+
+    from shockmix.kernels.options import borrowed, keep_alive
+
+    @njit
+    def kernel(a, pair, n):
+        a, pair = borrowed((a, pair))
+        owned = np.arange(n, dtype=np.float64)
+        view = borrowed(owned)
+        total = 0.0
+        for i in range(n):
+            other = np.full(n, -1.0)  # would reuse a freed owner's memory
+            total += view[i] + other[0] + 1.0
+            a[i % a.size] += pair[1]
+        pair[0][0] = total
+        keep_alive(owned)
+        return total
+
+    a, b, n = np.zeros(3), np.zeros(2), 1000
+    total = kernel(a, (b, 0.5), n)
+    assert total == n * (n - 1) / 2 and b[0] == total
+    np.testing.assert_array_equal(a, [167.0, 166.5, 166.5])
+
+
 def test_one_and_two_threads_are_bit_identical(monkeypatch):
     """The 2D flagship with inclusions and phase change, coarse, to 2 us, threaded even on
     this small grid: every field and every particle array equal bit for bit at 1 thread
