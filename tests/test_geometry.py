@@ -105,6 +105,15 @@ def test_metrics_are_exact_rings_and_mirrored_in_ghosts(geometry, cells, upper):
     assert math.isclose(grid.cell_volumes.sum(), 0.5 * upper[0] ** 2 * (upper[1] if len(upper) > 1 else 1.0), rel_tol=1e-14)
 
 
+def test_the_centre_of_one_cell_is_the_centres_array_entry_bit_for_bit():
+    """``Grid.center(index)`` (the peak tracker's, the probes' and describe_cell's) and
+    ``Grid.centers`` compute the same numbers, on spacings that are not binary fractions."""
+    grid = Grid((7, 5), (-0.3, 0.1), (0.4, 1.3), "cartesian")
+    for i in range(7):
+        for j in range(5):
+            assert grid.center((i, j)) == [float(grid.centers[0][i]), float(grid.centers[1][j])]
+
+
 def test_spherical_metrics_are_exact_shells_and_mirrored_in_ghosts():
     grid = Grid((8,), (0.0,), (2.0,), "spherical")
     dr, g = grid.spacing3[0], grid.n_ghost
