@@ -111,6 +111,9 @@ def main(argv=None) -> str:
     repeats, pairs = (2, 1) if args.quick else (3, 3)
     cache = tempfile.mkdtemp(prefix="shockmix-bench-cache-")
     env = dict(os.environ, SHOCKMIX_CACHE_DIR=cache)
+    #: start-up as on a user's machine: Python's bytecode cache on (this machine's environment
+    #: sets PYTHONDONTWRITEBYTECODE, which makes every process compile shockmix's modules anew)
+    user_env = {key: value for key, value in env.items() if key != "PYTHONDONTWRITEBYTECODE"}
     rows, summary, profiles = [], [], []
     for label, scene, overrides, advance, steps in SCENES:
         steps = max(5, steps // (5 if args.quick else 1))
@@ -147,17 +150,18 @@ def main(argv=None) -> str:
     names = sorted(shockmix.default_registry()["scene"])
     start_rows = []
     for name in names:
-        first = float(_python(FIRST_STEP, [name, repr(time.time())], env))
-        second = [float(_python(FIRST_STEP, [name, repr(time.time())], env)) for _ in range(1 if args.quick else 3)]
+        first = float(_python(FIRST_STEP, [name, repr(time.time())], user_env))
+        second = [float(_python(FIRST_STEP, [name, repr(time.time())], user_env)) for _ in range(1 if args.quick else 5)]
         start_rows.append([name, f"{first:.2f}", f"{median(second):.2f}", spread(second)])
     worst = max(float(r[2]) for r in start_rows)
     summary.append(f"second-process first step <= {worst:.2f} s")
+    no_bytecode = [float(_python(FIRST_STEP, ["dupont-cylinder", repr(time.time())], env)) for _ in range(1 if args.quick else 5)]
     # the README's first command, second process
     out = os.path.join(cache, "dupont.h5")
     readme = []
     for _ in range(1 if args.quick else 3):
         t0 = time.perf_counter()
-        subprocess.run([os.path.join(os.path.dirname(sys.executable), "shockmix"), "run", "-o", out, "--force"], env=env, check=True, capture_output=True)
+        subprocess.run([os.path.join(os.path.dirname(sys.executable), "shockmix"), "run", "-o", out, "--force"], env=user_env, check=True, capture_output=True)
         readme.append(time.perf_counter() - t0)
     summary.append(f"shockmix run {median(readme):.2f} s")
     body = [
@@ -185,7 +189,10 @@ def main(argv=None) -> str:
         "",
         "A child process imports shockmix, builds the scene's Simulation and takes one step; spawn to end of that step.",
         "First: the first process of that scene on a numba cache shared with the scenes before it in this table (the",
-        "first row compiles the core kernels too); second: later processes.",
+        "first row compiles the core kernels too); second: later processes. Children run with Python's bytecode cache on,",
+        "as on a user's machine: this machine's environment sets PYTHONDONTWRITEBYTECODE, removed from theirs; with it",
+        f"set, every process compiles shockmix's modules from source (`dupont-cylinder`, second process: {median(no_bytecode):.2f} s,",
+        f"spread {spread(no_bytecode)}).",
         "",
         markdown_table(["scene", "first process", "second process (median)", "spread"], start_rows),
         "",

@@ -197,11 +197,12 @@ class Simulation:
         self.dt = math.nan
         #: wall time spent in :meth:`step` [s]
         self.wall = 0.0
-        self._paint_initial()
-        self.diagnostics = self._new_diagnostics()
-        #: peak pressure and temperature of the accepted states
-        self.peaks = Peaks(grid)
-        self.peaks.update(self)
+        with self.threads():  # the step's thread policy: a process loads the kernels of one twin
+            self._paint_initial()
+            self.diagnostics = self._new_diagnostics()
+            #: peak pressure and temperature of the accepted states
+            self.peaks = Peaks(grid)
+            self.peaks.update(self)
 
     # ----------------------------------------------------------------- set-up
     def _new_diagnostics(self) -> Diagnostics:
