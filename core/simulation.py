@@ -427,7 +427,7 @@ class Simulation:
         s = self.state
         for stage in self._speed_limiters:
             stage.limit_signal_speed(self, s)
-        # multi-material scenes: the largest phase speed (frozen) of the constituents above a trace, at least Wood's
+        # multi-material scenes: the frozen speed sqrt(sum Y_m c_m^2) of mixed cells, at least Wood's
         rate = max_signal_rate(s.W, s.c if s.cf is None else s.cf, self.inv_dx, self.grid.ghosts, self.row_scratch)
         return self.scene.run.cfl / rate if rate > 0.0 else math.inf
 

@@ -16,8 +16,8 @@ class State:
 
     Multi-material scenes add the mixture fields ``X[..., c]`` (3 per material: mass
     fraction, volume per unit mass, constituent energy per unit mass; see
-    :mod:`shockmix.kernels.mixture`) and ``cf``, the largest phase sound speed [m/s] (the
-    CFL speed; ``c`` is then Wood's mixture speed). Both are ``None`` otherwise."""
+    :mod:`shockmix.kernels.mixture`) and ``cf``, the frozen sound speed ``sqrt(sum Y_m c_m^2)``
+    [m/s] (the CFL speed; ``c`` is then Wood's mixture speed). Both are ``None`` otherwise."""
 
     rho: np.ndarray
     W: np.ndarray

@@ -507,3 +507,38 @@ def test_the_closure_statistics_of_a_step_attempt_fold_chunks_and_averagings():
     assert stats.first_failure == 65
     row = dict(zip(STAT_KEYS, stats.row()))
     assert row["mixed_cells"] == 8 and row["iterations"] == 24 and row["mismatch"] == 4e-9
+
+
+def test_the_cfl_speed_of_a_mixed_cell_is_the_mass_weighted_frozen_speed():
+    """``cf`` of an air-helium cell is ``sqrt(sum Y_m c_m^2)`` of its phase states (Saurel,
+    Petitpas & Berry 2009), between Wood's speed and the faster phase's (helium is 12 % of the
+    mass there: the largest phase speed, the earlier rule, is 2.1 times it)."""
+    gases = {"air": {"eos": "ideal_gas", "gamma": 1.4}, "helium": {"eos": "ideal_gas", "gamma": 1.667}}
+    scene = shockmix.load_scene({
+        "grid": {"cells": [50], "lower": [0.0], "upper": [1.0]},
+        "materials": gases,
+        "initial": [
+            {"material": "air", "rho": 1.0, "p": 1.0},
+            {"constituents": [{"material": "air", "alpha": 0.5, "rho": 1.0}, {"material": "helium", "alpha": 0.5, "rho": 0.14}],
+             "p": 1.0, "region": {"box": {"lower": [0.3], "upper": [0.5]}}},
+        ],
+        "boundaries": {"x": ["transmissive", "transmissive"]},
+        "run": {"t_end": 0.1},
+    })
+    sim = shockmix.Simulation(scene)
+    for _ in range(3):
+        sim.step()
+    s, mixture = sim.state, sim.mixture
+    inner = sim.grid.interior
+    X, p_phase = s.X[inner], mixture.phase_pressures(s)[inner]
+    nm = mixture.nm
+    mixed = (X[..., 0] > 0.01) & (X[..., 1] > 0.01)
+    assert mixed.sum() >= 8
+    y = X[mixed][:, :nm]
+    rho_phase = y / X[mixed][:, nm:2 * nm]
+    gamma = np.array([gases[name]["gamma"] for name in mixture.names])
+    c2 = gamma * p_phase[mixed] / rho_phase
+    frozen = np.sqrt((y * c2).sum(axis=1) / y.sum(axis=1))
+    cf, wood = s.cf[inner][mixed], s.c[inner][mixed]
+    assert np.max(np.abs(cf / frozen - 1.0)) <= 1e-12
+    assert np.all(wood < cf) and np.all(cf < 0.6 * np.sqrt(c2.max(axis=1)))

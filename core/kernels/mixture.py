@@ -457,7 +457,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
             pmin = math.inf
             psum = 0.0
             inv_k = 0.0
-            cmax = 0.0
+            yc2 = 0.0  # sum of Y_m c_m^2 (the frozen speed squared)
             kmax = 0.0
             ok = True
             bad = 0
@@ -472,8 +472,7 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                 pmin = min(pmin, pa)
                 if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
                     inv_k += alpha * v_out[a] / c2  # alpha_m / (rho_m c_m^2)
-                    if Y[a] > Y_SMALL * ysum:
-                        cmax = max(cmax, c2)
+                    yc2 += Y[a] * c2
                     kmax = max(kmax, ra * c2)
                 else:
                     ok = False
@@ -502,6 +501,8 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                 f_active = v * yact * rr
                 psum *= f_active
                 inv_k *= f_active
+                yc2 *= yact
+                ysolved = yact
                 for m in range(nm):
                     if (hold >> m) & 1:
                         y = X[i, j, k, m]
@@ -514,14 +515,17 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                         psum += alpha * pa
                         if c2 > 0.0 and math.isfinite(c2) and math.isfinite(pa):
                             inv_k += alpha * vh / c2
-                            cmax = max(cmax, c2)
+                            yc2 += y * c2
+                            ysolved += y
                         else:
                             ok = False
+                yc2 /= ysolved
                 v_wood = 1.0 / rr
             p[i, j, k] = psum
             if ok:
                 c[i, j, k] = math.sqrt(v_wood / inv_k)  # Wood: 1/(rho c^2) = sum alpha_m/(rho_m c_m^2) (active phases)
-                cf[i, j, k] = max(math.sqrt(cmax), c[i, j, k])
+                # frozen: c_f^2 = sum Y_m c_m^2 (Saurel, Petitpas & Berry, J. Comput. Phys. 228, 1678, 2009)
+                cf[i, j, k] = max(math.sqrt(yc2), c[i, j, k])
             else:
                 c[i, j, k] = math.nan
                 cf[i, j, k] = math.nan
@@ -575,8 +579,8 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
         mixed cell by the closure rule's cell solver ``solve`` (with the tension step where the
         scene has a void slot: then also of the voided cells and of the pure cells whose pressure,
         set by :func:`pure_cells_state`, is below their material's ``-spall``); writes p
-        (volume-weighted phase pressure), c (Wood's mixture speed), cf (the largest phase speed of
-        the constituents above ``Y_SMALL`` of the cell's mass, at least Wood's: for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
+        (volume-weighted phase pressure), c (Wood's mixture speed), cf (the frozen speed
+        ``sqrt(sum Y_m c_m^2)`` of the solved constituents, at least Wood's: for the CFL), and the new phi, q, in the cells where ``mask`` (padded, int8) is nonzero.
         With ``skip``, a mixed cell whose rho, e and X equal ``prev_rho``, ``prev_e``, ``prev_X``
         (the previous step's equilibrium) bit for bit takes that equilibrium's ``prev_p``,
         ``prev_c``, ``prev_cf`` unsolved (``STAT_UNCHANGED``). ``stats[q, :]`` receives the chunk's counts and worst residuals over its interior cells

@@ -61,9 +61,9 @@ def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
     the contact (the lower cell when ``u_f >= 0``), ``x`` the strength of its acoustic
     wave (velocity jump over c_K, positive in compression), ``p_K`` its reconstructed
     pressure. A supersonic face (``|u_K| >= cs_K`` towards it) takes the upwind state (``x = 0``);
-    ``cs`` is ``c`` in single-material scenes and the largest phase speed in mixtures (the CFL
-    speed: a mixed cell's low Wood speed would make it "supersonic" and cut the acoustic coupling
-    of its faces)."""
+    ``cs`` is ``c`` in single-material scenes and the frozen speed in mixtures (the CFL speed,
+    ``State.cf``: a mixed cell's low Wood speed would make it "supersonic" and cut the acoustic
+    coupling of its faces)."""
     pL = p[iL, jL, kL] + half_slope(p, iL, jL, kL, di, dj, dk, limiter)
     pR = p[iR, jR, kR] - half_slope(p, iR, jR, kR, di, dj, dk, limiter)
     uL = W[iL, jL, kL, d] + half_slope_w(W, d, iL, jL, kL, di, dj, dk, limiter)
