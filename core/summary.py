@@ -45,46 +45,58 @@ PEAK_T_EVERY = 10
 
 
 class Peaks:
-    """Largest pressure [Pa] (every accepted step) and temperature [K] (every
-    :data:`PEAK_T_EVERY` steps, and at the probes every step: :func:`probe_temperature_peak`)
-    of the accepted states, with time and cell centre."""
+    """Largest pressure [Pa] (every accepted step), largest and lowest temperature [K] (every
+    :data:`PEAK_T_EVERY` steps; the largest at the probes every step too:
+    :func:`probe_temperature_peak`) of the accepted states, with time and cell centre. A lowest
+    temperature below 0 K is a thermal state no EOS admits, which the summary shows."""
 
     def __init__(self, grid):
         self.p = (-np.inf, np.nan, None)
         self.T = (-np.inf, np.nan, None)
+        self.T_min = (np.inf, np.nan, None)
         self.inner = grid.interior
 
     def update(self, sim, temperature: bool = True) -> None:
         s, inner = sim.state, self.inner
         p = s.p[inner]
         if p.max() > self.p[0]:
-            self.p = self._larger(self.p, p, sim)
+            self.p = self._beyond(self.p, p, sim, 1.0)
         if temperature:
             T = sim.eos.temperature(s.rho[inner], s.e[inner]) if sim.mixture is None else sim.mixture.temperature(s)[inner]
-            self.T = self._larger(self.T, np.asarray(T, dtype=float).reshape(sim.grid.cells3), sim)
+            T = np.asarray(T, dtype=float).reshape(sim.grid.cells3)
+            self.T = self._beyond(self.T, T, sim, 1.0)
+            self.T_min = self._beyond(self.T_min, T, sim, -1.0)
 
     @staticmethod
-    def _larger(best, a, sim):
-        value = float(a.max())
+    def _beyond(best, a, sim, sign: float):
+        """``best`` (value, time, position), or the extreme of ``a`` (cells3) with the time and
+        its cell's centre where it lies beyond: above with ``sign`` 1, below with -1."""
+        value = float(a.max() if sign > 0 else a.min())
         if math.isnan(value):  # cells without a temperature (no cv)
             finite = a[np.isfinite(a)]
             if not finite.size:
                 return best
-            value = float(finite.max())
-        if not value > best[0]:
+            value = float(finite.max() if sign > 0 else finite.min())
+        if not sign * value > sign * best[0]:
             return best
         index = np.unravel_index(int(np.argmax(a == value)), a.shape)
         return value, sim.t, sim.grid.center(index)
 
     def state(self) -> list:
         """JSON-able state, for checkpoints (:meth:`load` restores it)."""
-        return [list(self.p), list(self.T)]
+        return [list(self.p), list(self.T), list(self.T_min)]
 
     def load(self, state) -> None:
-        (self.p, self.T) = (tuple(entry) for entry in state)
+        """The state of :meth:`state` (a checkpoint written before the lowest temperature was
+        kept has none: it starts again from the restored state)."""
+        entries = [tuple(entry) for entry in state]
+        self.p, self.T = entries[:2]
+        if len(entries) > 2:
+            self.T_min = entries[2]
 
     def as_dict(self) -> dict:
-        return {name: {"value": v, "at_time": t, "position": x} for name, (v, t, x) in (("p", self.p), ("T", self.T)) if x is not None}
+        named = (("p", self.p), ("T", self.T), ("T_min", self.T_min))
+        return {name: {"value": v, "at_time": t, "position": x} for name, (v, t, x) in named if x is not None}
 
 
 def conservation(sim, d: dict) -> dict:
@@ -201,7 +213,7 @@ def unit_of(keys: tuple) -> str:
     by its quantity (Pa, K), an ``outflow_abs`` by its total, others by :data:`UNITS`."""
     name, parent = keys[-1], keys[-2] if len(keys) > 1 else ""
     if name == "value":
-        return {"p": "Pa", "T": "K"}[parent]
+        return {"p": "Pa", "T": "K", "T_min": "K"}[parent]
     if name == "outflow_abs":
         return TOTAL_UNITS[parent.partition("_")[0]]
     return UNITS[name]
@@ -215,6 +227,14 @@ def si(value: float, unit: str) -> str:
     return f"{value / 10 ** (3 * exp):.4g} {'pnum kMGT'[exp + 4].strip()}{unit}"
 
 
+#: the summary's peak lines: (key in ``summary["peaks"]``, label, format of the value)
+PEAK_LINES = (
+    ("p", "peak p", lambda v: si(v, "Pa")),
+    ("T", "peak T", lambda v: f"{v:.5g} K"),
+    ("T_min", "lowest T", lambda v: f"{v:.5g} K" + (" (below 0 K: no admissible thermal state)" if v < 0.0 else "")),
+)
+
+
 def lines(summary: dict) -> list[str]:
     """The summary as the lines ``shockmix run`` prints."""
     s = summary
@@ -224,11 +244,11 @@ def lines(summary: dict) -> list[str]:
         out.append(f"conservation residual {worst:.1e} (largest relative of {', '.join(s['conservation'])}, boundary outflow accounted for)")
         parts = [f"{name} {c['outflow_abs']:.4g} {TOTAL_UNITS[name.partition('_')[0]]} ({c['outflow'] * 100:.3g} %)" for name, c in s["conservation"].items()]
         out.append("boundary outflow (net, out of the domain): " + ", ".join(parts))
-    for name, show in (("p", lambda v: si(v, "Pa")), ("T", lambda v: f"{v:.5g} K")):
+    for name, label, show in PEAK_LINES:
         peak = s["peaks"].get(name)
         if peak:
             where = ", ".join(f"{a} = {x:.4g} m" for a, x in zip(s["axes"], peak["position"]))
-            out.append(f"peak {name} {show(peak['value'])} at t = {si(peak['at_time'], 's')}, {where}")
+            out.append(f"{label} {show(peak['value'])} at t = {si(peak['at_time'], 's')}, {where}")
     if s.get("anomalies"):
         counted = {name: entry["count"] for name, entry in s["anomalies"].items()}
         found = ", ".join(f"{name.replace('_', ' ')} {n}" for name, n in counted.items() if n)

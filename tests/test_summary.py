@@ -9,6 +9,7 @@ import pytest
 
 import shockmix
 from shockmix.cli import main
+from shockmix.summary import lines as summary_lines
 
 
 def datasets(h5):
@@ -53,6 +54,16 @@ def test_peaks_follow_the_run_and_probes_report_theirs():
     assert centre["t_p_max"] == result.diagnostics["time"][probes[:, 0, 0].argmax()]
     assert s["probes"]["edge"]["p_max"] == pytest.approx(1.0, rel=1e-9)  # the waves have not reached it
     assert s["peaks"]["T"]["value"] >= centre["T_max"] > 1.0 / (0.4 * 717.5)
+    # the lowest temperature: the initial state's, p / (rho (gamma - 1) cv), nowhere undercut
+    lowest = s["peaks"]["T_min"]
+    assert lowest["value"] == pytest.approx(1.0 / (0.4 * 717.5), rel=1e-12) and lowest["at_time"] == 0.0
+    assert "lowest T 0.0034843 K at t = 0 s, x = 0.005 m" in summary_lines(s)  # the first of the equal cells
+
+
+def test_a_temperature_below_zero_is_named_in_the_summary_lines():
+    s = {"time": 1e-6, "steps": 3, "rejected": 0, "wall": 0.1, "conservation": {}, "axes": ["r"],
+         "peaks": {"T_min": {"value": -22.3, "at_time": 3.94e-6, "position": [7.5e-3]}}}
+    assert summary_lines(s)[1] == "lowest T -22.3 K (below 0 K: no admissible thermal state) at t = 3.94 us, r = 0.0075 m"
 
 
 def test_summary_group_matches_the_result_and_every_dataset_has_units(tmp_path):
