@@ -127,9 +127,11 @@ def test_closed_box_release_on_a_small_grid():
     assert d["closure"]["failed"].sum() == 0
 
 
-def crafted_cell(copper, diamond, spall=True):
+def crafted_cell(copper, diamond, spall=True, void=0.0, rho=None):
     """The separating box's simulation with every interior cell set to copper and diamond at
-    (Y, phi [m^3/kg], q [J/kg]) each, averaged once; returns (sim, the statistics, n_bad)."""
+    (Y, phi [m^3/kg], q [J/kg]) each, and the void at ``phi = void``, of density ``rho``
+    (default: the constituents fill the cell), averaged once; returns (sim, the statistics,
+    n_bad)."""
     sim = shockmix.Simulation(shockmix.load_scene(separating(spall=spall)))
     s, mix, inner = sim.state, sim.mixture, sim.grid.interior
     nm = len(mix.names)
@@ -137,7 +139,10 @@ def crafted_cell(copper, diamond, spall=True):
     X[:] = 0.0
     for slot, (y, phi, q) in ((mix.names.index("copper"), copper), (mix.names.index("diamond"), diamond)):
         X[:, [slot, nm + slot, 2 * nm + slot]] = [y, phi, q]
-    s.rho[inner[0], 0, 0], s.e[inner[0], 0, 0] = 1.0 / (copper[1] + diamond[1]), copper[2] + diamond[2]
+    if void:
+        X[:, nm + mix.names.index("void")] = void
+    s.rho[inner[0], 0, 0] = 1.0 / (copper[1] + diamond[1]) if rho is None else rho
+    s.e[inner[0], 0, 0] = copper[2] + diamond[2]
     mix.reset_stats()
     n_bad = mix.average(sim, s)
     return sim, mix.step_stats, n_bad
@@ -196,3 +201,23 @@ def test_constituent_without_an_admissible_state_is_held_out():
     np.testing.assert_allclose(X[:, 2 * nm:].sum(axis=1), e, rtol=1e-15)
     np.testing.assert_allclose(p, alpha_cu * 1e9 + (1.0 - alpha_cu) * p_d, rtol=1e-9)
     assert c2_d > 0.0 and np.all(p < 0.0) and np.all(np.isfinite(s.c[inner]))
+
+
+def test_void_that_overfills_its_cell_is_strained_with_the_copper():
+    """Hot copper expanding from the axis of ``dupont-cylinder`` at 4800 cells (8 us: 5941
+    kg/m^3, 2.79 MJ/kg, a cell of 16.2 kg/m^3): the transport can leave a nearly empty cell a
+    void volume larger than the cell. The void is strained with the copper, which takes its
+    zero-pressure state: the volumes fill the cell exactly and the void keeps the rest. (The
+    void once counted twice there: void fractions up to 87 and, when it closed, a failed
+    cell.)"""
+    rho, rho_cu, e_cu = 16.2, 5941.0, 2.789e6
+    copper, diamond = (1.0, 1.0 / rho_cu, e_cu), (0.0, 0.0, 0.0)
+    sim, stats, n_bad = crafted_cell(copper, diamond, void=1.2 / rho, rho=rho)
+    mix, X = sim.mixture, sim.state.X[sim.grid.interior[0], 0, 0, :]
+    nm, cu, void = len(mix.names), mix.names.index("copper"), mix.names.index("void")
+    rho_out, e_out, p_cu, _ = phase_state(sim, "copper")
+    print(f"\noverfull void: void fraction {rho * X[0, nm + void]:.6f}, copper {rho_out:.1f} kg/m^3 at {p_cu:.3g} Pa")
+    assert n_bad == 0 and stats.failed == 0 and stats.volume_repaired == 0
+    np.testing.assert_allclose(rho * X[:, nm:2 * nm].sum(axis=1), 1.0, rtol=1e-14)
+    assert np.all((0.0 < rho * X[:, nm + void]) & (rho * X[:, nm + void] < 1.0))
+    assert e_out == e_cu and abs(p_cu) <= 1e-6 * 1e9

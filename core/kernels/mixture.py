@@ -407,13 +407,21 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                     q_tr += X[i, j, k, 2 * nm + m]
             v = (1.0 / rr - phi_tr) / yact
             ee = (ee - q_tr) / yact
-            repaired = not v > 0.0
-            if repaired:
-                v = 1.0 / rr
             vsum = 0.0
             for a in range(n):
                 Y[a] /= yact
                 vsum += Y[a] * v0[a]
+            void = int(spall[0])
+            phi_void = X[i, j, k, nm + void] if void >= 0 else 0.0
+            if not v > 0.0 and phi_void > 0.0 and v + phi_void / yact > 0.0:
+                # the transported void overfills the room the traces leave: it is strained
+                # with the constituents (isostrain), not counted twice
+                strain = (v + phi_void / yact) / (vsum + phi_void / yact)
+                phi_void *= strain
+                v = strain * vsum
+            repaired = not v > 0.0
+            if repaired:
+                v = 1.0 / rr
             scale = v / vsum
             esum = 0.0
             for a in range(n):
@@ -421,10 +429,9 @@ def mixture_kernels(P, C2, EN, G, T, S, solve, void_step) -> dict:
                 esum += Y[a] * e0[a]
             _share_energy(prms, n, mat, Y, v0, e0, v, ee - esum, v_out)
             # ---- tension: the void opens, is kept or closes around the solve (.tension)
-            void = int(spall[0])
-            phi_void, event = 0.0, VOID_NONE
+            event = VOID_NONE
             if void >= 0:
-                p_eq, iters, status, v, phi_void, event = void_step(prms, n, mat, Y, v0, e0, v, ee, yact, X[i, j, k, nm + void], vsum, spall, attempt == 0, settings, v_out, e_out)
+                p_eq, iters, status, v, phi_void, event = void_step(prms, n, mat, Y, v0, e0, v, ee, yact, phi_void, vsum, spall, attempt == 0, settings, v_out, e_out)
                 if event == VOID_RETRY:
                     held = 1.0
                     continue
