@@ -18,8 +18,12 @@ averaging stage of a cell whose active constituents are ``a`` (normalised mass f
   is shared by the void and the constituents alike (isostrain), then the constituents take
   their zero-pressure states whenever they fit, ``V0 < v + phi_void / Y_active``, and the
   void the rest (it grows or shrinks with the cell); otherwise it **closes**: the
-  constituents take its volume back (their predictor volumes strained alike) and the
-  closure rule solves their equilibrium in the whole cell. A closed cell must reach
+  constituents take its volume back and the closure rule solves their equilibrium in the
+  whole cell. The solve starts from their predictor volumes strained alike where they are
+  too large at p = 0; where one has no zero-pressure state (a gas, or a phase hot enough to
+  behave as one), from the others' zero-pressure volumes and that one expanded into the
+  rest (strained alike, the predictor of an isostrain gave a copper cell at -88 GPa with
+  no equilibrium near it). A closed cell must reach
   ``-sigma`` again to reopen. The void is transported by the donor-cell mass fluxes like
   every ``phi``: where it reaches a neighbour in tension, that neighbour fails too (damage
   spreads at the rate of the scheme's numerical diffusion).
@@ -93,6 +97,38 @@ def tension_kernels(P, S, solve):
                 e_out[a] = e0[a]
         return total, its, True
 
+    @njit(**KERNEL)
+    def closing_predictor(prms, n, mat, Y, v0, e0, v_all, fits):
+        """The constituents' predictor volumes ``v0`` where the void closes into ``v_all``:
+        where each has a zero-pressure state (``fits``: they do not fit at p = 0) all are
+        strained alike to fill it; otherwise the solids take their zero-pressure volumes and
+        the constituents with none (a gas, a hot vapour-like phase) expand into the rest at
+        their energy (free expansion), strained alike, the solids too where they leave no room.
+        Returns the iterations."""
+        its = 0
+        if not fits:
+            solid, gas, gases = 0.0, 0.0, 0
+            for a in range(n):
+                va, k, ok = phase_volume(prms, mat[a], v0[a], e0[a], 0.0)
+                its += k
+                if ok:
+                    v0[a] = va
+                    solid += Y[a] * va
+                else:
+                    gas += Y[a] * v0[a]
+                    gases |= 1 << a
+            if gas > 0.0 and solid < v_all:
+                for a in range(n):
+                    if (gases >> a) & 1:
+                        v0[a] *= (v_all - solid) / gas
+                return its
+        total = 0.0
+        for a in range(n):
+            total += Y[a] * v0[a]
+        for a in range(n):
+            v0[a] *= v_all / total
+        return its
+
     @njit(**INLINE_KERNEL)
     def in_tension_with_gas_trace(prms, n, mat, Y, v0, e0, phi_void, spall):
         """True where a gas below Y_FALLBACK is active beside a spall strength and the others
@@ -122,9 +158,7 @@ def tension_kernels(P, S, solve):
             V0, its, ok = zero_pressure(prms, n, mat, Y, v0, e0, True, v_out, e_out)
             if ok and V0 < v_all:
                 return 0.0, its, CONVERGED, V0, (v_all - V0) * yact, VOID_KEPT
-            strain = v_all / (v_all - strain * phi_void / yact)
-            for a in range(n):
-                v0[a] *= strain
+            its += closing_predictor(prms, n, mat, Y, v0, e0, v_all, ok)
             p, its2, status = solve(prms, n, mat, Y, v0, e0, v_all, e, settings, v_out, e_out)
             return p, its + its2, status, v_all, 0.0, VOID_CLOSED
         p, its, status = solve(prms, n, mat, Y, v0, e0, v, e, settings, v_out, e_out)
