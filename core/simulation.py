@@ -200,7 +200,7 @@ class Simulation:
         with self.threads():  # the step's thread policy: a process loads the kernels of one twin
             self._paint_initial()
             self.diagnostics = self._new_diagnostics()
-            #: peak pressure and temperature of the accepted states
+            #: peak pressure and temperature and the lowest temperature of the accepted states
             self.peaks = Peaks(grid)
             self.peaks.update(self)
 

@@ -92,3 +92,19 @@ def test_flagship_scene():
     assert mid.max() > 30e9  # the converging shock passes mid-radius above the 30 GPa onset
     assert yield_ > 0.5
     assert d["closure"]["failed"].sum() == 0
+
+
+@pytest.mark.slow
+def test_graphitization_variant_runs_to_10_us():
+    """``dupont-cylinder-graphitization`` to 10 us (its scene stops at 5 us): the spalled core
+    on the axis holds voids that close around carbon with no zero-pressure state. With the
+    closing solve started from an isostrain predictor the run stopped at 7.2 us (copper strained
+    to -88 GPa, no equilibrium near it); graphitization on release takes back some diamond."""
+    result = shockmix.run(shockmix.load_scene("dupont-cylinder-graphitization", ["run.t_end=1e-5", "output.times=[]"]))
+    carbon, yield_, _ = flagship_figures(result)
+    d = result.diagnostics
+    print(f"\ndupont-cylinder-graphitization to 10 us: {result.steps} steps, yield {100 * yield_:.4f} %, voids opened {int(d['closure']['void_opened'].sum())}")
+    assert result.time == 1e-5
+    assert abs(carbon[-1] / carbon[0] - 1.0) <= 1e-12
+    assert 0.99 < yield_ < 1.0
+    assert d["closure"]["failed"].sum() == 0

@@ -214,7 +214,7 @@ def test_void_that_overfills_its_cell_is_strained_with_the_copper():
     copper, diamond = (1.0, 1.0 / rho_cu, e_cu), (0.0, 0.0, 0.0)
     sim, stats, n_bad = crafted_cell(copper, diamond, void=1.2 / rho, rho=rho)
     mix, X = sim.mixture, sim.state.X[sim.grid.interior[0], 0, 0, :]
-    nm, cu, void = len(mix.names), mix.names.index("copper"), mix.names.index("void")
+    nm, void = len(mix.names), mix.names.index("void")
     rho_out, e_out, p_cu, _ = phase_state(sim, "copper")
     print(f"\noverfull void: void fraction {rho * X[0, nm + void]:.6f}, copper {rho_out:.1f} kg/m^3 at {p_cu:.3g} Pa")
     assert n_bad == 0 and stats.failed == 0 and stats.volume_repaired == 0

@@ -40,7 +40,7 @@ boundaries: {x: [reflective, transmissive]}
 closure: {rule: pressure_relaxation}
 # expansion 0.5: the linear term of the acoustic Riemann solver on expanding faces (docs/numerics.md,
 # "Grid-scale modes"): it damps the odd-even mode that the inclusions' deposit drives in the spalled
-# copper (without it the 1D scene at 4800 cells stops at 4.4 us; docs/dupont.md, "Convergence")
+# copper (without it the 1D scene at 4800 cells stops at 4.4 us; docs/dupont.md, "The spalled core at fine cells")
 numerics: {artificial_viscosity: {a: 0.9, b: 0.5, expansion: 0.5}}
 # conversions that find no admissible state of the new phase (graphite beyond its EOS domain: hot, or
 # compressed past 4079 kg/m^3, near the axis) keep the particle's phases and are counted, not rejected
