@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from shockmix.schemas.scene import DEFAULT_HEAT_FLUX
+from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, INCLUSION_EXPANSION
 
 from .anomalies import AnomalyCounter
 from .errors import NumericalFailure, SceneError, StepRejected
@@ -137,6 +137,19 @@ def heat_flux_coefficient(numerics, single_material: bool, curvilinear: bool) ->
     return float(h)
 
 
+def viscosity_coefficients(numerics, inclusions: bool) -> np.ndarray:
+    """``(a, b, expansion, strong_expansion)`` of the Euler stage's artificial viscosity
+    (``numerics.artificial_viscosity``; zeros where there is none). A scene with inclusions
+    whose ``numerics`` has no ``artificial_viscosity`` key gets the default's linear term in
+    expansion too, :data:`INCLUSION_EXPANSION`: with the default alone ``dupont-cylinder`` at
+    4800 cells stopped at 4.0 us (docs/numerics.md, "Grid-scale modes")."""
+    av = numerics.artificial_viscosity
+    if av is None:
+        return np.zeros(4)
+    expansion = INCLUSION_EXPANSION if inclusions and "artificial_viscosity" not in numerics.model_fields_set else av.expansion
+    return np.array([av.a, av.b, expansion, av.strong_expansion])
+
+
 class Simulation:
     def __init__(self, scene, registry: Registry | None = None):
         self.scene = scene
@@ -146,8 +159,7 @@ class Simulation:
         for d in range(grid.ndim):
             self.boundary_kinds[d] = [BOUNDARY_CODES[k] for k in getattr(scene.boundaries, "xyz"[d])]
         self.inv_dx = np.array([1.0 / h for h in grid.spacing3])
-        av = scene.numerics.artificial_viscosity
-        self.viscosity = np.array([av.a, av.b, av.expansion, av.strong_expansion] if av else [0.0, 0.0, 0.0, 0.0])
+        self.viscosity = viscosity_coefficients(scene.numerics, bool(scene.inclusions))
         single = not needs_mixture(scene)
         #: coefficient h of the artificial heat flux of the Euler stage (0: none)
         self.heat_flux = heat_flux_coefficient(scene.numerics, single, grid.curvilinear)

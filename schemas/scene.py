@@ -151,6 +151,11 @@ class ArtificialViscosity(StrictModel):
 #: (docs/numerics.md, "Default numerics": the coefficients that carry the stress suite)
 DEFAULT_VISCOSITY = {"a": 0.7, "b": 0.5, "expansion": 0.0, "strong_expansion": 0.25}
 
+#: the ``expansion`` coefficient of that default in scenes with inclusions: their cloud-in-cell
+#: deposit drives an odd-even mode, which a linear term in compression only damps on every other
+#: face (docs/numerics.md, "Grid-scale modes")
+INCLUSION_EXPANSION = 0.5
+
 
 #: the artificial heat flux coefficient h of order-1 single-material curvilinear scenes whose
 #: ``numerics`` has no ``artificial_heat_flux`` key (docs/numerics.md, "Converging shocks: the axis and the centre")
@@ -162,7 +167,10 @@ class NumericsConfig(StrictModel):
     limiter: Literal["minmod", "mc", "van_leer", "superbee"] = Field("mc", description="slope limiter of the second-order variant")
     artificial_viscosity: Optional[ArtificialViscosity] = Field(
         None,
-        description=f"absent at order 1: {DEFAULT_VISCOSITY}; absent at order 2 (whose face Riemann problems dissipate) or null: none",
+        description=(
+            f"absent at order 1: {DEFAULT_VISCOSITY}, with expansion {INCLUSION_EXPANSION} in scenes with inclusions; "
+            "absent at order 2 (whose face Riemann problems dissipate) or null: none"
+        ),
     )
     artificial_heat_flux: Optional[float] = Field(
         None,

@@ -6,7 +6,8 @@ import pytest
 
 import shockmix
 from shockmix.errors import NumericalFailure, SceneError
-from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, DEFAULT_VISCOSITY
+from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, DEFAULT_VISCOSITY, INCLUSION_EXPANSION
+from shockmix.simulation import viscosity_coefficients
 from shockmix.validation.stress import PROBLEMS, rest_state_growth, run_problem
 
 
@@ -35,6 +36,22 @@ def test_overrides_of_a_validated_scene_get_their_own_defaults():
     again = shockmix.run(model, numerics__order=2)
     loaded = shockmix.run(shockmix.load_scene("sod", sets + ["numerics.order=2"]))
     assert again.steps == loaded.steps and (again.fields["rho"] == loaded.fields["rho"]).all()
+
+
+def test_scenes_with_inclusions_get_the_linear_term_in_expansion_by_default():
+    """The Euler stage's (a, b, expansion, strong_expansion): a scene with inclusions whose
+    numerics has no viscosity key gets the default with expansion 0.5 (docs/numerics.md,
+    "Grid-scale modes"); a written key, order 2 and scenes without inclusions are unchanged."""
+    def av(scene, *overrides):
+        model = shockmix.load_scene(scene, list(overrides))
+        return viscosity_coefficients(model.numerics, bool(model.inclusions)).tolist()
+
+    default = [DEFAULT_VISCOSITY[k] for k in ("a", "b", "expansion", "strong_expansion")]
+    assert av("dupont-cylinder", "numerics={}") == default[:2] + [INCLUSION_EXPANSION] + default[3:]
+    assert av("dupont-cylinder") == [0.9, 0.5, 0.5, 0.0]  # the scene's own key
+    assert av("dupont-cylinder", "numerics={artificial_viscosity: {a: 0.9}}") == [0.9, 0.5, 0.0, 0.0]
+    assert av("dupont-cylinder", "numerics={order: 2}") == [0.0, 0.0, 0.0, 0.0]
+    assert av("sod") == default
 
 
 def test_heat_flux_by_default_in_single_material_curvilinear_scenes_at_order_1():
