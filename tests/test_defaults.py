@@ -8,7 +8,7 @@ import shockmix
 from shockmix.errors import NumericalFailure, SceneError
 from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, DEFAULT_VISCOSITY, INCLUSION_EXPANSION
 from shockmix.simulation import viscosity_coefficients
-from shockmix.validation.stress import PROBLEMS, rest_state_growth, run_problem
+from shockmix.validation.stress import PROBLEMS, rest_state_growth
 
 
 def viscosity(*overrides):

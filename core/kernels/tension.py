@@ -20,10 +20,10 @@ averaging stage of a cell whose active constituents are ``a`` (normalised mass f
   void the rest (it grows or shrinks with the cell); otherwise it **closes**: the
   constituents take its volume back and the closure rule solves their equilibrium in the
   whole cell. The solve starts from their predictor volumes strained alike where they are
-  too large at p = 0; where one has no zero-pressure state (a gas, or a phase hot enough to
-  behave as one), from the others' zero-pressure volumes and that one expanded into the
-  rest (strained alike, the predictor of an isostrain gave a copper cell at -88 GPa with
-  no equilibrium near it). A closed cell must reach
+  too large at p = 0. Where one has no zero-pressure state (a gas, or a phase hot enough to
+  behave as one), it starts from the others' zero-pressure volumes, with that one expanded
+  into the rest (strained alike instead, the solids took the gas's share too: a copper cell
+  at -88 GPa with no equilibrium near it). A closed cell must reach
   ``-sigma`` again to reopen. The void is transported by the donor-cell mass fluxes like
   every ``phi``: where it reaches a neighbour in tension, that neighbour fails too (damage
   spreads at the rate of the scheme's numerical diffusion).
@@ -98,15 +98,15 @@ def tension_kernels(P, S, solve):
         return total, its, True
 
     @njit(**KERNEL)
-    def closing_predictor(prms, n, mat, Y, v0, e0, v_all, fits):
-        """The constituents' predictor volumes ``v0`` where the void closes into ``v_all``:
-        where each has a zero-pressure state (``fits``: they do not fit at p = 0) all are
-        strained alike to fill it; otherwise the solids take their zero-pressure volumes and
-        the constituents with none (a gas, a hot vapour-like phase) expand into the rest at
-        their energy (free expansion), strained alike, the solids too where they leave no room.
-        Returns the iterations."""
+    def closing_predictor(prms, n, mat, Y, v0, e0, v_all, all_zero):
+        """The constituents' predictor volumes ``v0`` where the void closes into ``v_all``.
+        ``all_zero``: every constituent has a zero-pressure state (so they are too large for
+        ``v_all`` at p = 0), and all are strained alike to fill it. Otherwise the solids take
+        their zero-pressure volumes and the constituents without one (a gas, or a phase hot
+        enough to behave as one) expand into the rest at their energy (free expansion); where
+        the solids leave no room, all are strained alike. Returns the iterations."""
         its = 0
-        if not fits:
+        if not all_zero:
             solid, gas, gases = 0.0, 0.0, 0
             for a in range(n):
                 va, k, ok = phase_volume(prms, mat[a], v0[a], e0[a], 0.0)
