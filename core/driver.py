@@ -31,8 +31,10 @@ def execute(sim: Simulation, path: str | Path | None = None, *, force: bool = Fa
             times = set(sim.scene.output.times)
             with sim.threads():
                 while sim.proceed:
-                    sim.step()
-                    if observer is not None:
+                    if observer is None:
+                        sim.advance()  # several steps where the scene has a fused step, up to the next output time
+                    else:
+                        sim.step()
                         observer(sim)
                     if run_file is not None and sim.t in times:
                         try:

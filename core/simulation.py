@@ -19,6 +19,7 @@ from shockmix.schemas.scene import DEFAULT_HEAT_FLUX, INCLUSION_EXPANSION
 
 from .anomalies import AnomalyCounter
 from .errors import NumericalFailure, SceneError, StepRejected
+from .fused_step import fused_line_step
 from .grid import Grid
 from .inclusions import Inclusions
 from .kernels.boundary import BOUNDARY_CODES, TRANSMISSIVE, fill_ghosts
@@ -33,7 +34,7 @@ from .registry import Registry, default_registry
 from .scene import build_eos
 from .stages import compose_stages, describe_cell, fill_state_ghosts, transported_fields
 from .state import State
-from .summary import PEAK_T_EVERY, Peaks, summarize
+from .summary import PEAK_T_EVERY, PROBE_FIELDS, Peaks, summarize
 
 FIELDS_3D = ("rho", "p", "e", "E", "c")
 #: grids with fewer cells step on one thread: waking numba's workers for each of the ~10
@@ -42,8 +43,6 @@ SERIAL_CELLS = 32768
 #: a multi-material cell counts as this many cells against :data:`SERIAL_CELLS` (its
 #: averaging and particles cost ~10-50x a single-material cell's split step)
 MIXTURE_WEIGHT = 16
-#: quantities recorded at each probe every step
-PROBE_FIELDS = ("p", "rho", "T")
 #: per-constituent fields of multi-material scenes: ``alpha/<material>``, ``Y/<material>``, ``mass/<material>``
 CONSTITUENT_FIELDS = ("alpha", "Y", "mass")
 
@@ -204,6 +203,8 @@ class Simulation:
             dtype=np.int64,
         ).reshape(-1, 3)
         self._probe_index = tuple(self.probe_cells.T)
+        #: the step of the stages as one compiled call (:mod:`shockmix.fused_step`); None: they run one by one
+        self.fused = fused_line_step(self)
         self.t = 0.0
         self.n = 0
         self.dt = math.nan
@@ -455,6 +456,22 @@ class Simulation:
         finally:
             self.wall += time.perf_counter() - start
 
+    def advance(self) -> int:
+        """Advance towards the next output time or ``t_end``: where the scene has a fused step,
+        several accepted steps in one compiled call (:meth:`~shockmix.fused_step.FusedLineStep.march`),
+        the same steps :meth:`step` takes and recorded alike; otherwise, and for a step that the
+        march would reject, one :meth:`step`. Returns the number of steps taken."""
+        if self.fused is not None:
+            start = time.perf_counter()
+            try:
+                k = self.fused.march()
+            finally:
+                self.wall += time.perf_counter() - start
+            if k:
+                return k
+        self.step()
+        return 1
+
     @contextlib.contextmanager
     def threads(self):
         """Context in which this simulation's kernels use the threads it should: one, with the
@@ -496,7 +513,7 @@ class Simulation:
         d = self.diagnostics
         d.time.append(self.t)
         d.dt.append(dt)
-        d.totals.append(self.totals())
+        d.totals.append(self.totals() if self.fused is None else self.fused.totals.copy())
         d.boundary_flux.append((d.boundary_flux[-1] if d.boundary_flux else 0.0) + self.step_outflow)
         d.anomalies.append(self.attempt_anomalies)
         if self.mixture is not None:
@@ -530,6 +547,8 @@ class Simulation:
             self.mixture.reset_stats()
         self.anomalies.start()
         self.step_outflow[:] = 0.0
+        if self.fused is not None:
+            return self.fused.advance(dt)
         for stage in self.stages:
             stage.run(self, dt)
         self._add_outflow(dt)
@@ -578,9 +597,11 @@ class Simulation:
         """Step to ``t_end`` (or ``max_steps``); ``observer(sim)`` is called after each step."""
         with self.threads():
             while self.proceed:
+                if observer is None:
+                    self.advance()
+                    continue
                 self.step()
-                if observer is not None:
-                    observer(self)
+                observer(self)
         return self.result()
 
     # ----------------------------------------------------------------- output

@@ -42,6 +42,8 @@ def axis_names(geometry: str, ndim: int) -> tuple[str, ...]:
 #: the peak temperature is sampled every this many accepted steps (and at the initial and
 #: final states): a mixture's temperature costs several stages' worth of time per cell
 PEAK_T_EVERY = 10
+#: quantities recorded at each probe every step
+PROBE_FIELDS = ("p", "rho", "T")
 
 
 class Peaks:
@@ -157,7 +159,6 @@ def probe_peaks(sim, d: dict) -> dict:
     """Per probe: largest pressure and temperature and when."""
     if "probes" not in d or not len(d["probes"]):
         return {}
-    from .simulation import PROBE_FIELDS
 
     t, data = d["time"], d["probes"]
     ip, iT = PROBE_FIELDS.index("p"), PROBE_FIELDS.index("T")
@@ -178,7 +179,6 @@ def probe_temperature_peak(sim, d: dict, peak):
     hotter: probes are read every step, the domain's temperature every :data:`PEAK_T_EVERY`."""
     if "probes" not in d or not len(d["probes"]):
         return peak
-    from .simulation import PROBE_FIELDS
 
     T = d["probes"][:, :, PROBE_FIELDS.index("T")]
     if not np.isfinite(T).any() or not np.nanmax(T) > peak[0]:
