@@ -133,16 +133,17 @@ class Code:
 class Shockmix(Code):
     has_2d = True
 
-    def __init__(self, order: int):
+    def __init__(self, order: int, cfl: float | None = None):
         self.order = order
         self.limiter = None  # None: the scene's (default) limiter
-        self.label = f"shockmix order {order}"
+        self.label = f"shockmix order {order}" + (f", CFL {cfl:g}" if cfl else "")
         self.version = importlib.metadata.version("shockmix")
-        sod = shockmix.load_scene("sod")
-        self.cfl = sod.run.cfl
+        self.cfl = cfl or shockmix.load_scene("sod").run.cfl
+        self.overrides = [f"run.cfl={cfl!r}"] if cfl else []
         num = self._scene("sod", 100).numerics
         self.settings = (f"`numerics.order={order}`" + (f", {num.limiter} limiter" if order == 2 else "")
-                         + f", CFL {self.cfl:g} (the scenes' value), 1 numba thread")
+                         + (f", CFL {cfl:g} (docs/numerics.md, \"Stable Courant numbers\")" if cfl else f", CFL {self.cfl:g} (the scenes' value)")
+                         + ", 1 numba thread")
         if order == 2:
             #: what the benchmark runs where the default limiter fails on the blast
             self.sedov_fallback = ("the minmod limiter", "minmod", self._sedov_minmod)
@@ -150,14 +151,15 @@ class Shockmix(Code):
     def _scene(self, name, n, extra=()):
         cells = f"[{n}]" if name == "sod" else f"[{n}, {n}]"
         limiter = [f"numerics.limiter={self.limiter}"] if self.limiter else []
-        return shockmix.load_scene(name, [f"grid.cells={cells}", f"numerics.order={self.order}", *limiter, *extra])
+        return shockmix.load_scene(name, [f"grid.cells={cells}", f"numerics.order={self.order}", *limiter, *self.overrides, *extra])
 
     @staticmethod
     def _run(scene) -> Run:
         sim = Simulation(scene)
         start = time.perf_counter()
-        while sim.proceed:
-            sim.step()
+        with sim.threads():
+            while sim.proceed:
+                sim.advance()
         wall = time.perf_counter() - start
         return Run(wall, sim.n, sim.field("rho").copy())
 
@@ -342,9 +344,9 @@ def missing() -> list[tuple[str, str]]:
 
 
 def codes() -> tuple[list[Code], list[tuple[str, str]]]:
-    """shockmix order 1 and 2 and every peer that imports here; and the (label, reason)
-    of those that do not."""
-    found: list[Code] = [Shockmix(1), Shockmix(2)]
+    """shockmix order 1 and 2 (at the scenes' CFL 0.4, and order 2 at 0.6) and every peer that
+    imports here; and the (label, reason) of those that do not."""
+    found: list[Code] = [Shockmix(1), Shockmix(2), Shockmix(2, cfl=0.6)]
     absent = missing()
     for label, *_ in PEERS:
         if label in dict(absent):

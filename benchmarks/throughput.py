@@ -131,6 +131,15 @@ def traffic_model(sim: Simulation) -> list[tuple[str, float]]:
     n = float(np.prod(grid.cells3))
     padded = float(np.prod(grid.shape)) / n
     metric = 1.0 if nd == 1 else 0.0
+    if sim.fused is not None:  # the 1D fused step (order 1): two sweeps and the EOS
+        viscous = 1.0 if np.any(sim.viscosity > 0.0) else 0.0
+        fields = [
+            ("max_signal_rate (CFL): W, c", 2, 0),
+            ("fused step, Euler sweep: rho, W, E, p (+c, viscosity), volume, area -> Wb, Eb", 6 + viscous, 2),
+            ("fused step, Lagrange and final sweep: rho, Wb, Eb, volume, area -> rho, W, E, e (+ totals)", 5, 4),
+            ("fused step, EOS state_kernel (padded): rho, e -> p, c", 2 * padded, 2 * padded),
+        ]
+        return [(name, 8.0 * (r + w)) for name, r, w in fields]
     dm = _dm_spread(sim)
     viscous = 1.0 if np.any(sim.viscosity > 0.0) else 0.0
     fill = _ghost_fill_bytes(sim) / n  # per array, bytes per cell
@@ -217,11 +226,15 @@ def profile_steps(sim: Simulation, steps: int) -> dict[str, float]:
     sim.stages = tuple(_TimedStage(stage, log) for stage in stages)
     sim.stable_dt = timed("max_signal_rate (CFL)", sim.stable_dt)
     sim.totals = timed("totals (diagnostics)", sim.totals)
+    if sim.fused is not None:  # 1D: every stage, the EOS and the totals in one call
+        sim.fused.advance = timed("fused step (every stage, EOS, totals)", sim.fused.advance)
     try:
         whole = [wall(sim.step) for _ in range(steps)]
     finally:
         sim.stages = stages
         del sim.stable_dt, sim.totals
+        if sim.fused is not None:
+            del sim.fused.advance
     parts = {name: median(times) for name, times in log.items()}
     parts["rest (scheduler, Python)"] = max(median(whole) - sum(parts.values()), 0.0)
     parts["whole step"] = median(whole)

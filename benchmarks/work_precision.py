@@ -164,7 +164,7 @@ def compact_table(results, sizes) -> str:
 
 
 def reach_tables(results, goals) -> tuple[str, str, dict]:
-    """Time to each goal per code, and the ratios of shockmix order 2 to each other code."""
+    """Time to each goal per code, and the ratios of shockmix order 2 (each variant) to each other code."""
     reach = {}
     for label, runs in results.items():
         errors = [r[3] for r in runs]
@@ -179,10 +179,9 @@ def reach_tables(results, goals) -> tuple[str, str, dict]:
     rows = [(label, *(cell(r, i) for i in range(len(goals)))) for label, r in reach.items()]
     t1 = markdown_table(["code", *(f"wall [s] to L1 = {g:g}" for g in goals)], rows)
     ratio_rows = []
-    base = next((label for label in reach if label.startswith(BASE)), None)  # with a fallback's suffix
-    if base and reach[base]:
+    for base in [label for label in reach if label.startswith(BASE) and reach[label]]:  # with a fallback's or CFL's suffix
         for label, r in reach.items():
-            if label != base and r:
+            if not label.startswith(BASE) and r:
                 ratio_rows.append((f"{base} / {label}", *(f"{reach[base][i][0] / r[i][0]:.3g}".replace("nan", "-")
                                                           for i in range(len(goals)))))
     t2 = markdown_table(["ratio of wall times at equal L1", *(f"L1 = {g:g}" for g in goals)], ratio_rows) if ratio_rows else ""
@@ -194,7 +193,8 @@ def orders(results) -> str:
                      for label, runs in results.items() if len(runs) >= 2)
 
 
-STYLE = {"shockmix order 1": ("C0", "o"), "shockmix order 2": ("C1", "s"), "pyro2": ("C2", "^"), "PyClaw": ("C3", "D")}
+STYLE = {"shockmix order 1": ("C0", "o"), "shockmix order 2": ("C1", "s"), "shockmix order 2, CFL 0.6": ("C4", "v"),
+         "pyro2": ("C2", "^"), "PyClaw": ("C3", "D")}
 
 
 def plot(path, panels):
@@ -207,7 +207,7 @@ def plot(path, panels):
     fig, axes = plt.subplots(len(panels), 2, figsize=(11, 4.2 * len(panels)), squeeze=False)
     for (title, results, goals), (ax1, ax2) in zip(panels, axes):
         for label, runs in results.items():
-            color, marker = STYLE.get(label.split(",")[0], (None, "x"))
+            color, marker = STYLE.get(label, STYLE.get(label.split(",")[0], (None, "x")))
             ns = [r[0] for r in runs]
             errors = [r[3] for r in runs]
             times = [median(r[2]) for r in runs]
@@ -270,7 +270,8 @@ def main(argv=None) -> str:
         "",
         markdown_table(["code", "version", "CFL", "settings"], code_rows),
         "",
-        f"Time: the stepping loop only (shockmix `while sim.proceed: sim.step()`, pyro2 `while not sim.finished(): "
+        f"Time: the stepping loop only (shockmix `while sim.proceed: sim.advance()`, which marches many steps per "
+        f"compiled call in 1D single-material scenes (`shockmix.fused_step`), pyro2 `while not sim.finished(): "
         f"single_step()`, PyClaw `solver.evolve_to_time`), set-up excluded, after a warm-up run of each code on the "
         f"smallest grid (numba compilation excluded); codes side by side at each N; median of {repeats} repeats per point (up to "
         f"{MOST_REPEATS * repeats} while they take less than {SHORT:g} s together; a single run where one exceeds "

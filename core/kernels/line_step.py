@@ -34,9 +34,9 @@ import numpy as np
 from numba import njit
 
 from .boundary import PERIODIC, REFLECTIVE, _source_index
-from .muscl import _impedance, _riemann, star_density
+from .muscl import _impedance, sample_acoustic, star_density
 from .options import INLINE, INLINE_KERNEL, KERNEL, borrowed
-from .reconstruction import half_slope_density, half_slope_product
+from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
 from .split_step import heat_flux, hoop_viscosity, pressure_force, transported, viscosity, viscous_pressure
 
 ACCEPTED, OUTFLOW, INADMISSIBLE, INADMISSIBLE_AVERAGE = 0, 1, 2, 3
@@ -151,15 +151,26 @@ def mass_flux1(rho, Wb, area0, f, dt):
 
 
 @njit(**INLINE)
-def face2(rho, W, e, p, c, area0, f, dt, limiter, visc):
-    """Order 2, face ``f``: (pressure + viscous pressure, velocity, viscous pressure, mass flux,
+def cell_slopes(rho, W, e, p, c, j, limiter):
+    """Half the limited slopes of cell ``j`` (:mod:`.reconstruction`): of p, u, rho (with its
+    contact detector) and rho e; each cell's are computed once a pass and serve its two faces."""
+    return (half_slope(p, j, 0, 0, 1, 0, 0, limiter), half_slope_w(W, 0, j, 0, 0, 1, 0, 0, limiter),
+            half_slope_density(rho, p, c, j, 0, 0, 1, 0, 0, limiter), half_slope_product(rho, e, j, 0, 0, 1, 0, 0, limiter))
+
+
+@njit(**INLINE)
+def face2(rho, W, e, p, c, area0, f, dt, visc, lo, hi):
+    """Order 2, face ``f`` between cells ``f - 1`` and ``f`` with the slopes ``lo``, ``hi`` of
+    :func:`cell_slopes`: (pressure + viscous pressure, velocity, viscous pressure, mass flux,
     donor total energy) of the sampled acoustic Riemann problem (:mod:`.muscl`)."""
-    z = _impedance(rho, c, f - 1, 0, 0, f, 0, 0)
-    pf, uf, x, pK = _riemann(p, c, c, W, 0, f - 1, 0, 0, f, 0, 0, 1, 0, 0, z, limiter)
-    q = viscous_pressure(W[f, 0, 0, 0] - W[f - 1, 0, 0, 0], rho[f - 1, 0, 0], rho[f, 0, 0], c[f - 1, 0, 0], c[f, 0, 0], visc)
-    a, s = (f - 1, 1.0) if uf >= 0.0 else (f, -1.0)
-    rK = rho[a, 0, 0] + s * half_slope_density(rho, p, c, a, 0, 0, 1, 0, 0, limiter)
-    eK = (rho[a, 0, 0] * e[a, 0, 0] + s * half_slope_product(rho, e, a, 0, 0, 1, 0, 0, limiter)) / rK
+    L, R = f - 1, f
+    z = _impedance(rho, c, L, 0, 0, R, 0, 0)
+    pf, uf, x, pK = sample_acoustic(p[L, 0, 0] + lo[0], p[R, 0, 0] - hi[0], W[L, 0, 0, 0] + lo[1], W[R, 0, 0, 0] - hi[1], z,
+                                    c[L, 0, 0], c[L, 0, 0], c[R, 0, 0], c[R, 0, 0])
+    q = viscous_pressure(W[R, 0, 0, 0] - W[L, 0, 0, 0], rho[L, 0, 0], rho[R, 0, 0], c[L, 0, 0], c[R, 0, 0], visc)
+    a, s, d_rho, d_rhoe = (L, 1.0, lo[2], lo[3]) if uf >= 0.0 else (R, -1.0, hi[2], hi[3])
+    rK = rho[a, 0, 0] + s * d_rho
+    eK = (rho[a, 0, 0] * e[a, 0, 0] + s * d_rhoe) / rK
     rd = star_density(rK, x)
     ed = eK + pK / (rK * rK) * (rd - rK)
     return pf + q, uf, q, rd * uf * area0[f] * dt, ed + 0.5 * (uf * uf)
@@ -256,8 +267,11 @@ def line_step(state_kernel, T) -> dict:
         n0 = rho.shape[0]
         worst = 0.0
         p_lo = u_lo = q_lo = m_lo = e_lo = 0.0
+        slopes = cell_slopes(rho, W, e, p, c, g - 1, limiter)
         for f in range(g, n0 - g + 1):
-            p_hi, u_hi, q_hi, m_hi, e_hi = face2(rho, W, e, p, c, area0, f, dt, limiter, visc)
+            upper = cell_slopes(rho, W, e, p, c, f, limiter)
+            p_hi, u_hi, q_hi, m_hi, e_hi = face2(rho, W, e, p, c, area0, f, dt, visc, slopes, upper)
+            slopes = upper
             if (f == g and kinds[0, 0] != PERIODIC) or (f == n0 - g and kinds[0, 1] != PERIODIC):
                 add_outflow(out, -1.0 if f == g else 1.0, m_hi, u_hi, p_hi, u_hi, e_hi, area0[f], dt)
             if f > g:
