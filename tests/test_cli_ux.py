@@ -214,17 +214,19 @@ def test_compile_notice_only_on_a_cache_miss(tmp_path):
 
 def test_interrupt_with_the_output_path_in_the_scene_says_state_written(tmp_path, capsys, monkeypatch):
     out = tmp_path / "run.h5"
-    scene = sod_file(tmp_path, output={"path": str(out), "fields": ["rho", "p"]})
-    step = simulation.Simulation.step
+    scene = sod_file(tmp_path, output={"path": str(out), "fields": ["rho", "p"], "times": [0.02, 0.05]})
+    advance = simulation.Simulation.advance  # the driver's call between output times (a march of steps in 1D)
+    stopped_at = []
 
     def interrupted(self):
-        if self.n == 7:
+        if self.n >= 7:
+            stopped_at.append(self.n)
             raise KeyboardInterrupt
-        return step(self)
+        return advance(self)
 
-    monkeypatch.setattr(simulation.Simulation, "step", interrupted)
+    monkeypatch.setattr(simulation.Simulation, "advance", interrupted)
     assert main(["run", str(scene)]) == 130
     assert "interrupted (state written)" in capsys.readouterr().err
     with h5py.File(out) as h5:
         last = h5["snapshots"][sorted(h5["snapshots"])[-1]]
-        assert last.attrs["step"] == 7 and "summary" in h5
+        assert last.attrs["step"] == stopped_at[0] >= 7 and "summary" in h5

@@ -34,9 +34,9 @@ import numpy as np
 from numba import njit
 
 from .boundary import PERIODIC, REFLECTIVE, _source_index
-from .muscl import _impedance, sample_acoustic, star_density
+from .muscl import _impedance, _riemann, star_density
 from .options import INLINE, INLINE_KERNEL, KERNEL, borrowed
-from .reconstruction import half_slope, half_slope_density, half_slope_product, half_slope_w
+from .reconstruction import half_slope_density, half_slope_product
 from .split_step import heat_flux, hoop_viscosity, pressure_force, transported, viscosity, viscous_pressure
 
 ACCEPTED, OUTFLOW, INADMISSIBLE, INADMISSIBLE_AVERAGE = 0, 1, 2, 3
@@ -126,11 +126,15 @@ def internal(W, E, e, i):
 
 @njit(**INLINE)
 def add_totals(totals, rho, W, E, volume, i):
-    """Add cell ``i``'s mass, momentum and energy to ``totals`` (:func:`.fields.totals`)."""
+    """``totals`` (mass, momentum, energy: a tuple, kept in registers) with cell ``i``'s added, in
+    the order of :func:`.fields.totals`."""
     m = rho[i, 0, 0] * volume[i]
-    totals[0] += m
-    totals[1] += m * W[i, 0, 0, 0]
-    totals[2] += m * E[i, 0, 0]
+    return totals[0] + m, totals[1] + m * W[i, 0, 0, 0], totals[2] + m * E[i, 0, 0]
+
+
+@njit(**INLINE)
+def store_totals(totals, out):
+    out[0], out[1], out[2] = totals
 
 
 @njit(**INLINE)
@@ -151,26 +155,15 @@ def mass_flux1(rho, Wb, area0, f, dt):
 
 
 @njit(**INLINE)
-def cell_slopes(rho, W, e, p, c, j, limiter):
-    """Half the limited slopes of cell ``j`` (:mod:`.reconstruction`): of p, u, rho (with its
-    contact detector) and rho e; each cell's are computed once a pass and serve its two faces."""
-    return (half_slope(p, j, 0, 0, 1, 0, 0, limiter), half_slope_w(W, 0, j, 0, 0, 1, 0, 0, limiter),
-            half_slope_density(rho, p, c, j, 0, 0, 1, 0, 0, limiter), half_slope_product(rho, e, j, 0, 0, 1, 0, 0, limiter))
-
-
-@njit(**INLINE)
-def face2(rho, W, e, p, c, area0, f, dt, visc, lo, hi):
-    """Order 2, face ``f`` between cells ``f - 1`` and ``f`` with the slopes ``lo``, ``hi`` of
-    :func:`cell_slopes`: (pressure + viscous pressure, velocity, viscous pressure, mass flux,
+def face2(rho, W, e, p, c, area0, f, dt, limiter, visc):
+    """Order 2, face ``f``: (pressure + viscous pressure, velocity, viscous pressure, mass flux,
     donor total energy) of the sampled acoustic Riemann problem (:mod:`.muscl`)."""
-    L, R = f - 1, f
-    z = _impedance(rho, c, L, 0, 0, R, 0, 0)
-    pf, uf, x, pK = sample_acoustic(p[L, 0, 0] + lo[0], p[R, 0, 0] - hi[0], W[L, 0, 0, 0] + lo[1], W[R, 0, 0, 0] - hi[1], z,
-                                    c[L, 0, 0], c[L, 0, 0], c[R, 0, 0], c[R, 0, 0])
-    q = viscous_pressure(W[R, 0, 0, 0] - W[L, 0, 0, 0], rho[L, 0, 0], rho[R, 0, 0], c[L, 0, 0], c[R, 0, 0], visc)
-    a, s, d_rho, d_rhoe = (L, 1.0, lo[2], lo[3]) if uf >= 0.0 else (R, -1.0, hi[2], hi[3])
-    rK = rho[a, 0, 0] + s * d_rho
-    eK = (rho[a, 0, 0] * e[a, 0, 0] + s * d_rhoe) / rK
+    z = _impedance(rho, c, f - 1, 0, 0, f, 0, 0)
+    pf, uf, x, pK = _riemann(p, c, c, W, 0, f - 1, 0, 0, f, 0, 0, 1, 0, 0, z, limiter)
+    q = viscous_pressure(W[f, 0, 0, 0] - W[f - 1, 0, 0, 0], rho[f - 1, 0, 0], rho[f, 0, 0], c[f - 1, 0, 0], c[f, 0, 0], visc)
+    a, s = (f - 1, 1.0) if uf >= 0.0 else (f, -1.0)
+    rK = rho[a, 0, 0] + s * half_slope_density(rho, p, c, a, 0, 0, 1, 0, 0, limiter)
+    eK = (rho[a, 0, 0] * e[a, 0, 0] + s * half_slope_product(rho, e, a, 0, 0, 1, 0, 0, limiter)) / rK
     rd = star_density(rK, x)
     ed = eK + pK / (rK * rK) * (rd - rK)
     return pf + q, uf, q, rd * uf * area0[f] * dt, ed + 0.5 * (uf * uf)
@@ -185,7 +178,7 @@ def heun_average(start, second, out, volume, g, totals):
     r2, W2, E2, _, _, _ = borrowed(second)
     r1, W1, E1, e1, _, _ = borrowed(out)
     volume = borrowed(volume)
-    totals[:] = 0.0
+    sums = (0.0, 0.0, 0.0)
     for i in range(g, rho.shape[0] - g):
         a, b = rho[i, 0, 0], r2[i, 0, 0]
         m = 0.5 * (a + b)
@@ -193,7 +186,8 @@ def heun_average(start, second, out, volume, g, totals):
         E1[i, 0, 0] = 0.5 * (a * E[i, 0, 0] + b * E2[i, 0, 0]) / m
         W1[i, 0, 0, 0] = 0.5 * (a * W[i, 0, 0, 0] + b * W2[i, 0, 0, 0]) / m
         internal(W1, E1, e1, i)
-        add_totals(totals, r1, W1, E1, volume, i)
+        sums = add_totals(sums, r1, W1, E1, volume, i)
+    store_totals(sums, totals)
 
 
 def line_step(state_kernel, T) -> dict:
@@ -239,6 +233,7 @@ def line_step(state_kernel, T) -> dict:
         fill_line(Eb, g, kinds, 1.0)
         fill_line(Wb[:, :, :, 0], g, kinds, -1.0)
         worst = 0.0
+        sums = (0.0, 0.0, 0.0)
         m_lo, d_lo = 0.0, g
         for f in range(g, n0 - g + 1):
             m_hi, d_hi = mass_flux1(rho, Wb, area0, f, dt)
@@ -247,7 +242,7 @@ def line_step(state_kernel, T) -> dict:
                 frac = final_cell(rho, volume, i, Wb[i, 0, 0, 0], Eb[i, 0, 0], m_lo, m_hi, Eb[d_lo, 0, 0], Eb[d_hi, 0, 0], Wb[d_lo, 0, 0, 0], Wb[d_hi, 0, 0, 0], rho_n, W_n, E_n)
                 worst = max(worst, frac)
                 internal(W_n, E_n, e_n, i)
-                add_totals(totals, rho_n, W_n, E_n, volume, i)
+                sums = add_totals(sums, rho_n, W_n, E_n, volume, i)
             m_lo, d_lo = m_hi, d_hi
             if f == g or f == n0 - g:
                 ends[0 if f == g else 1, 2], ends[0 if f == g else 1, 3] = m_hi, d_hi
@@ -255,6 +250,7 @@ def line_step(state_kernel, T) -> dict:
             if kinds[0, side] != PERIODIC:
                 f, d = g if side == 0 else n0 - g, int(ends[side, 3])
                 add_outflow(out, -1.0 if side == 0 else 1.0, ends[side, 2], Wb[d, 0, 0, 0], ends[side, 0], ends[side, 1], Eb[d, 0, 0], area0[f], dt)
+        store_totals(sums, totals)
         return worst
 
     @njit(**KERNEL)
@@ -267,11 +263,8 @@ def line_step(state_kernel, T) -> dict:
         n0 = rho.shape[0]
         worst = 0.0
         p_lo = u_lo = q_lo = m_lo = e_lo = 0.0
-        slopes = cell_slopes(rho, W, e, p, c, g - 1, limiter)
         for f in range(g, n0 - g + 1):
-            upper = cell_slopes(rho, W, e, p, c, f, limiter)
-            p_hi, u_hi, q_hi, m_hi, e_hi = face2(rho, W, e, p, c, area0, f, dt, visc, slopes, upper)
-            slopes = upper
+            p_hi, u_hi, q_hi, m_hi, e_hi = face2(rho, W, e, p, c, area0, f, dt, limiter, visc)
             if (f == g and kinds[0, 0] != PERIODIC) or (f == n0 - g and kinds[0, 1] != PERIODIC):
                 add_outflow(out, -1.0 if f == g else 1.0, m_hi, u_hi, p_hi, u_hi, e_hi, area0[f], dt)
             if f > g:
@@ -287,7 +280,6 @@ def line_step(state_kernel, T) -> dict:
     def order1(a, b, Wb, Eb, volume, area0, g, kinds, dt, av, h, params, limit, out, totals):
         """One step of order 1 from the state ``a`` into ``b`` (each ``(rho, W, E, e, p, c)``), whose
         domain totals (:func:`.fields.totals`) go to ``totals``; ``Wb``, ``Eb`` scratch."""
-        totals[:] = 0.0
         frac = pass1(a, b, Wb, Eb, volume, area0, g, kinds, dt, viscosity(av), h, out, totals)
         if not frac <= limit:
             return OUTFLOW, 0, frac, 0

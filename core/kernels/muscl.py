@@ -57,35 +57,30 @@ from .split_step import _face_area, _offset, face_areas, hoop_viscosity, n_rows,
 @njit(**INLINE)
 def _riemann(p, c, cs, W, d, iL, jL, kL, iR, jR, kR, di, dj, dk, z, limiter):
     """Linearised (acoustic) Riemann problem between the reconstructed states ``L+``, ``R-``
-    of a face, sampled at the face (:func:`sample_acoustic`)."""
-    pL = p[iL, jL, kL] + half_slope(p, iL, jL, kL, di, dj, dk, limiter)
-    pR = p[iR, jR, kR] - half_slope(p, iR, jR, kR, di, dj, dk, limiter)
-    uL = W[iL, jL, kL, d] + half_slope_w(W, d, iL, jL, kL, di, dj, dk, limiter)
-    uR = W[iR, jR, kR, d] - half_slope_w(W, d, iR, jR, kR, di, dj, dk, limiter)
-    return sample_acoustic(pL, pR, uL, uR, z, c[iL, jL, kL], cs[iL, jL, kL], c[iR, jR, kR], cs[iR, jR, kR])
-
-
-@njit(**INLINE)
-def sample_acoustic(pL, pR, uL, uR, z, cL, csL, cR, csR):
-    """The acoustic Riemann problem between the face states ``(pL, uL)`` and ``(pR, uR)`` of
-    impedance ``z``, sampled at the face: ``(p_f, u_f, x, p_K)``. ``K`` is the upwind side of
+    of a face, sampled at the face: ``(p_f, u_f, x, p_K)``. ``K`` is the upwind side of
     the contact (the lower cell when ``u_f >= 0``), ``x`` the strength of its acoustic
     wave (velocity jump over c_K, positive in compression), ``p_K`` its reconstructed
     pressure. A supersonic face (``|u_K| >= cs_K`` towards it) takes the upwind state (``x = 0``);
     ``cs`` is ``c`` in single-material scenes and the frozen speed in mixtures (the CFL speed,
     ``State.cf``: a mixed cell's low Wood speed would make it "supersonic" and cut the acoustic
     coupling of its faces)."""
+    pL = p[iL, jL, kL] + half_slope(p, iL, jL, kL, di, dj, dk, limiter)
+    pR = p[iR, jR, kR] - half_slope(p, iR, jR, kR, di, dj, dk, limiter)
+    uL = W[iL, jL, kL, d] + half_slope_w(W, d, iL, jL, kL, di, dj, dk, limiter)
+    uR = W[iR, jR, kR, d] - half_slope_w(W, d, iR, jR, kR, di, dj, dk, limiter)
     if not z > 0.0:
         return 0.5 * (pL + pR), 0.5 * (uL + uR), 0.0, pL
     ps = 0.5 * (pL + pR) - 0.5 * z * (uR - uL)
     us = 0.5 * (uL + uR) - 0.5 * (pR - pL) / z
     if us >= 0.0:
-        if uL >= csL:
+        cK = c[iL, jL, kL]
+        if uL >= cs[iL, jL, kL]:
             return pL, uL, 0.0, pL
-        return ps, us, (uL - us) / cL, pL
-    if uR <= -csR:
+        return ps, us, (uL - us) / cK, pL
+    cK = c[iR, jR, kR]
+    if uR <= -cs[iR, jR, kR]:
         return pR, uR, 0.0, pR
-    return ps, us, (us - uR) / cR, pR
+    return ps, us, (us - uR) / cK, pR
 
 
 @njit(**INLINE)
