@@ -325,21 +325,21 @@ def report(results, triad_run, threads, quick) -> str:
             "the simulation's arrays (about 20 float64 fields per cell, 0.2-0.4 GB here) are of the same size.", ""]
 
     out += ["## Bytes per cell-update (model)", "", MODEL_NOTE, ""]
-    names = [name for name, _ in results[0]["traffic"]]
-    rows = [(name, *(f"{dict(r['traffic'])[name]:.1f}" for r in results)) for name in names]
+    names = list(dict.fromkeys(name for r in results for name, _ in r["traffic"]))  # 1D's fused step has kernels of its own
+    rows = [(name, *(f"{dict(r['traffic'])[name]:.1f}" if name in dict(r["traffic"]) else "-" for r in results)) for name in names]
     rows.append(("**total**", *(f"**{sum(b for _, b in r['traffic']):.0f}**" for r in results)))
     out += [markdown_table(["kernel", *(r["label"] for r in results)], rows), ""]
 
     out += ["## Where a step's time goes", "", "Median wall time per step [ms] of each part (share of the whole step),",
-            "from real `Simulation.step()` calls with the stages, `stable_dt` and `totals` wrapped in timers.", ""]
+            "from real `Simulation.step()` calls with the stages, `stable_dt`, `totals` and (1D) the fused step wrapped in timers.", ""]
     cols = [(r, t) for r in results for t in threads]
-    parts = list(results[0]["profiles"][threads[0]])
+    parts = list(dict.fromkeys(part for r, t in cols for part in r["profiles"][t]))
     rows = []
     for part in parts:
         row = [part]
         for r, t in cols:
             prof = r["profiles"][t]
-            row.append(f"{1e3 * prof[part]:.2f} ({100 * prof[part] / prof['whole step']:.0f} %)")
+            row.append(f"{1e3 * prof[part]:.2f} ({100 * prof[part] / prof['whole step']:.0f} %)" if part in prof else "-")
         rows.append(row)
     out += [markdown_table(["part", *(f"{r['label']} {t}T" for r, t in cols)], rows), ""]
     top = {}
