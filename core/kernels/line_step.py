@@ -292,18 +292,16 @@ def line_step(state_kernel, T) -> dict:
         ``spare`` (each ``(rho, W, E, e, p, c)``), their average in conserved variables into ``b``,
         whose totals go to ``totals``."""
         visc = viscosity(av)
-        frac = pass2(a, b, volume, area0, g, kinds, dt, visc, h, limiter, out)
-        if not frac <= limit:
-            return OUTFLOW, 0, frac, 0
-        n_bad = finish(b, g, kinds, params)
-        if n_bad:
-            return INADMISSIBLE, 0, frac, n_bad
-        frac = pass2(b, spare, volume, area0, g, kinds, dt, visc, h, limiter, out)
-        if not frac <= limit:
-            return OUTFLOW, 1, frac, 0
-        n_bad = finish(spare, g, kinds, params)
-        if n_bad:
-            return INADMISSIBLE, 1, frac, n_bad
+        source, target = a, b
+        frac = 0.0
+        for which in range(2):
+            frac = pass2(source, target, volume, area0, g, kinds, dt, visc, h, limiter, out)
+            if not frac <= limit:
+                return OUTFLOW, which, frac, 0
+            n_bad = finish(target, g, kinds, params)
+            if n_bad:
+                return INADMISSIBLE, which, frac, n_bad
+            source, target = b, spare
         for q in range(out.size):
             out[q] *= 0.5
         heun_average(a, spare, b, volume, g, totals)
