@@ -6,8 +6,10 @@ boundary, EOS; both Heun passes and the average at order 2) through the kernels 
 equal bit for bit to running the stages one by one. The stage list stays the scene's
 composition (``shockmix run --dry-run`` prints it); a scene takes the fused step only where
 it adds nothing to it: one material, one axis, no source stages, an EOS that keeps no
-counters (:meth:`~shockmix.eos.EquationOfState.anomaly_counts`) and whose ``state_kernel`` is a
-module-level numba function. Every other scene runs its stages.
+counters (:meth:`~shockmix.eos.EquationOfState.anomaly_counts`), does not override
+``update_state``, and whose ``state_kernel`` and ``temperature_point`` are module-level numba
+functions. Every other scene runs its stages. :meth:`FusedLineStep.march` takes many steps in
+one call (:meth:`shockmix.simulation.Simulation.advance`).
 """
 
 from __future__ import annotations
@@ -16,10 +18,10 @@ import numpy as np
 
 from .eos import EquationOfState
 from .errors import PluginError, StepRejected
-from .summary import PEAK_T_EVERY, PROBE_FIELDS
 from .kernels.line_step import ACCEPTED, INADMISSIBLE, INADMISSIBLE_AVERAGE, OUTFLOW, line_step
 from .specialise import material_params, specialise
 from .stages import MAX_OUTFLOW_FRACTION, BoundaryStage, EOSStage, EulerStage, FinalStage, LagrangeStage, inadmissible_cell
+from .summary import PEAK_T_EVERY, PROBE_FIELDS
 
 #: the stage list whose step the fused kernels run
 FUSED_STAGES = (EulerStage, LagrangeStage, FinalStage, BoundaryStage, EOSStage)

@@ -1,7 +1,9 @@
 """The split-step scheduler: :class:`Simulation` owns the grid, the state and the
 stage list, takes CFL-limited steps and retries rejected ones with smaller steps.
 
-Use it as ``while sim.proceed: sim.step()`` or ``sim.run()``.
+Use it as ``while sim.proceed: sim.step()`` (one step a call), ``while sim.proceed:
+sim.advance()`` (up to the next output time a call, where the scene has a fused step) or
+``sim.run()``.
 """
 
 from __future__ import annotations
@@ -542,7 +544,8 @@ class Simulation:
 
     def _advance(self, dt: float) -> None:
         """Build the candidate state at t + dt: one pass of the stages (order 1), or two
-        passes averaged in conserved variables (Heun's SSP-RK2, order 2)."""
+        passes averaged in conserved variables (Heun's SSP-RK2, order 2); all in one compiled
+        call where the scene has a fused step (:mod:`shockmix.fused_step`)."""
         if self.mixture is not None:
             self.mixture.reset_stats()
         self.anomalies.start()
