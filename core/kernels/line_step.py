@@ -1,7 +1,7 @@
 """The whole split step of a 1D single-material grid in one compiled call.
 
 :func:`line_step` is a kernel factory (:mod:`shockmix.specialise`) bound to the EOS plugin's
-``state_kernel``. Its kernels run what the stages of one step run: the Euler, Lagrange and
+``state_kernel`` and temperature dispatcher. Its kernels run what the stages of one step run: the Euler, Lagrange and
 final stages of :mod:`.split_step` (order 1) or :mod:`.muscl` (order 2: both Heun passes, the
 average and the refresh of the new state), the artificial heat flux, the ghost fill, the
 internal energy, the EOS and the boundary outflow of :mod:`.boundary_flux`, and return the
@@ -334,15 +334,16 @@ def line_step(state_kernel, T) -> dict:
         :meth:`shockmix.simulation.Simulation._step` takes them (CFL step, shortened to land on
         ``stop``), ending before the first attempt that would be rejected. ``a``, ``b``, ``spare``
         are the accepted state, the candidate and (order 2) the spare as ``(rho, W, E, e, p, c)``;
-        an odd number of steps leaves the accepted state in the candidate's arrays. Per step ``k``
-        it records ``times[k]``, ``dts[k]``, ``totals[k]`` and the cumulative boundary outflow
-        ``flux[k + 1]`` (``flux[0]`` the outflow before), at the cells ``probe_cells`` the p, rho
-        and T into ``probes[k]`` (3 values a probe: 2D, as a C-ordered array of 3 or more dimensions
-        breaks the contract of :class:`~.options.CellKernel`), and updates ``peaks`` [(p, t, cell), (T, t, cell), (T_min, t,
-        cell)] as :class:`shockmix.summary.Peaks` does (T after every ``t_every``-th step; ``scratch``
-        holds it, one entry per cell). Returns the number of
-        steps taken and the code of the attempt that ended the march (:data:`ACCEPTED` when it
-        reached ``stop`` or ``steps``)."""
+        an odd number of steps leaves the accepted state in the candidate's arrays.
+
+        Per step ``k`` it records ``times[k]``, ``dts[k]``, ``totals[k]``, the cumulative boundary
+        outflow ``flux[k + 1]`` (``flux[0]`` the outflow before) and, at the cells
+        ``probe_cells``, p, rho and T into ``probes[k]`` (3 values a probe; 2D: a C-ordered array
+        of 3 or more dimensions would break the contract of :class:`~.options.CellKernel`). It
+        updates ``peaks``, rows (value, t, cell) of p, T and the lowest T, as
+        :class:`shockmix.summary.Peaks` does (T after every ``t_every``-th step, in ``scratch``,
+        one entry per cell). Returns the number of steps taken and the code of the attempt that
+        ended the march (:data:`ACCEPTED` when it reached ``stop`` or ``steps``)."""
         code = ACCEPTED
         k = 0
         nq = totals.shape[1]
